@@ -1,0 +1,37 @@
+"""The ``ega`` command line (click): one module per command, imported only when it runs.
+
+click was chosen over typer and argparse: it is small, mature and fast to import (``ega --help``
+must stay well under a second), supports lazily loaded subcommands, and gives consistent usage
+errors (exit status 2) for free.
+"""
+
+from __future__ import annotations
+
+import sys
+
+import click
+
+from ega._version import __version__
+from ega.cli.base import EgaGroup
+
+COMMANDS: dict[str, tuple[str, str]] = {
+    # name: (module, one-line help shown by `ega --help` without importing the module)
+    "plugins": ("ega.cli.plugins_cmd", "List the plugins, what each registered, broken ones."),
+    "embodiments": ("ega.cli.plugins_cmd", "List the registered embodiments."),
+    "backends": ("ega.cli.plugins_cmd", "List the registered vision backends."),
+    "rankers": ("ega.cli.plugins_cmd", "List the registered grasp rankers."),
+    "hypotheses": ("ega.cli.hypotheses_cmd", "Grasp hypotheses of a primitives file, best first."),
+}
+"""Every subcommand: the module holds a click command of the same name (``-`` → ``_``)."""
+
+
+@click.group(cls=EgaGroup, commands_table=COMMANDS,
+             context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(__version__, "--version", prog_name="ega")
+def cli() -> None:
+    """ega: grasp unknown objects from co-planar, co-coloured 3D edges."""
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Console-script entry point."""
+    cli.main(args=argv if argv is not None else sys.argv[1:], prog_name="ega")

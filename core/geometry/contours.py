@@ -1,0 +1,139 @@
+"""Contour relations (DESIGN §5.1): associate facing primitives, aggregate, find similar pairs.
+
+For every primitive a of contour A and every other contour B, the *associated* primitive of B is
+the one closest to the line through X_a perpendicular to Θ_a, i.e. minimising |Θ_a·(X_b − X_a)|;
+it is kept when that offset is within the tolerance of B (``association_offset_spacings`` of B's
+median primitive spacing, at least ``association_min_offset``). Associations of A→B and B→A are
+pooled. A contour pair is *similar* (co-planar and co-colour) when it has at least
+``min_associations`` non-degenerate associations and at least ``contour_pass_fraction`` of them
+are co-planar and at least that fraction co-colour.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ega.geometry.relations import coc, cop
+from ega.params import RelationParams
+from ega.primitives import PrimitiveSet
+
+ROW_CHUNK = 1024
+"""Rows of the dense member × member offset matrix handled at once (bounds memory)."""
+
+
+@dataclass(frozen=True, eq=False)
+class ContourRelations:
+    """Relations of every contour pair that has at least one association.
+
+    Attributes:
+        pairs: (P, 2) contour indices, first < second.
+        associations: (P,) non-degenerate associations pooled over both directions.
+        cop_fraction: (P,) fraction of them that are co-planar.
+        coc_fraction: (P,) fraction of them that are co-colour.
+        similar: (P,) co-planar and co-colour contour pairs.
+        contour_pairs: number of unordered contour pairs considered, C(C − 1)/2.
+    """
+
+    pairs: NDArray[np.int64]
+    associations: NDArray[np.int64]
+    cop_fraction: NDArray[np.float64]
+    coc_fraction: NDArray[np.float64]
+    similar: NDArray[np.bool_]
+    contour_pairs: int
+
+    @property
+    def similar_pairs(self) -> NDArray[np.int64]:
+        """(S, 2) the similar contour pairs."""
+        return self.pairs[self.similar]
+
+
+def contour_spacing(prims: PrimitiveSet) -> NDArray[np.float64]:
+    """(C,) median distance between consecutive primitives of each contour [m]; NaN if < 2."""
+    out = np.full(prims.contour_count, np.nan)
+    for k, c in enumerate(prims.contours):
+        if len(c) > 1:
+            out[k] = float(np.median(np.linalg.norm(np.diff(prims.position[c], axis=0), axis=1)))
+    return out
+
+
+def associate(
+    prims: PrimitiveSet, params: RelationParams
+) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]:
+    """All kept associations: (primitive a, primitive b, contour of a, contour of b)."""
+    lengths = np.array([len(c) for c in prims.contours], dtype=np.int64)
+    empty = np.zeros(0, dtype=np.int64)
+    if prims.contour_count < 2 or lengths.sum() == 0:
+        return empty, empty, empty, empty
+    members = np.concatenate(prims.contours)
+    label = np.repeat(np.arange(prims.contour_count), lengths)
+    nonempty = lengths > 0
+    starts = (np.cumsum(lengths) - lengths)[nonempty]
+    seg_contour = np.arange(prims.contour_count)[nonempty]
+    spacing = contour_spacing(prims)
+    tol = np.fmax(params.association_offset_spacings * spacing, params.association_min_offset)
+    X = prims.position[members]
+    T = prims.direction[members]
+    tx_all = X @ T.T  # tx_all[b, a] = Θ_a · X_b  (computed once, sliced per chunk)
+    own = np.einsum("ij,ij->i", T, X)  # Θ_a · X_a
+    cols = np.arange(len(members))
+    out_a, out_b, out_ca, out_cb = [], [], [], []
+    for lo in range(0, len(members), ROW_CHUNK):
+        hi = min(lo + ROW_CHUNK, len(members))
+        offset = np.abs(tx_all[:, lo:hi].T - own[lo:hi, None])  # (rows, M)
+        offset[label[lo:hi, None] == label[None, :]] = np.inf
+        best = np.minimum.reduceat(offset, starts, axis=1)  # (rows, segments)
+        hit = offset == best[:, np.searchsorted(seg_contour, label)]
+        first = np.minimum.reduceat(np.where(hit, cols, len(members)), starts, axis=1)
+        keep = best <= tol[seg_contour][None, :]
+        r, s = np.nonzero(keep)
+        out_a.append(members[lo + r])
+        out_b.append(members[first[r, s]])
+        out_ca.append(label[lo + r])
+        out_cb.append(seg_contour[s])
+    return (
+        np.concatenate(out_a),
+        np.concatenate(out_b),
+        np.concatenate(out_ca),
+        np.concatenate(out_cb),
+    )
+
+
+def contour_relations(prims: PrimitiveSet, params: RelationParams) -> ContourRelations:
+    """Relations of all contour pairs (vectorised over associations)."""
+    n_contours = prims.contour_count
+    a, b, ca, cb = associate(prims, params)
+    value, ok = cop(prims, a, b)
+    coplanar = ok & (np.abs(value) >= params.cop_min)
+    cocolour = ok & (coc(prims, a, b) >= params.cocolour_min)
+    key = np.minimum(ca, cb) * n_contours + np.maximum(ca, cb)
+    size = max(n_contours * n_contours, 1)
+    n_assoc = np.bincount(key, weights=ok, minlength=size)
+    n_cop = np.bincount(key, weights=coplanar, minlength=size)
+    n_coc = np.bincount(key, weights=cocolour, minlength=size)
+    seen = np.unique(key)
+    pairs = np.stack([seen // max(n_contours, 1), seen % max(n_contours, 1)], axis=1)
+    assoc = n_assoc[seen]
+    safe = np.maximum(assoc, 1)
+    cop_fraction = n_cop[seen] / safe
+    coc_fraction = n_coc[seen] / safe
+    similar = (
+        (assoc >= params.min_associations)
+        & (cop_fraction >= params.contour_pass_fraction)
+        & (coc_fraction >= params.contour_pass_fraction)
+    )
+    return ContourRelations(
+        pairs=pairs.astype(np.int64).reshape(-1, 2),
+        associations=assoc.astype(np.int64),
+        cop_fraction=cop_fraction,
+        coc_fraction=coc_fraction,
+        similar=similar,
+        contour_pairs=n_contours * (n_contours - 1) // 2,
+    )
+
+
+def parent_primitives(prims: PrimitiveSet) -> NDArray[np.int64]:
+    """(C,) the middle primitive of each contour (index ``len // 2``), −1 for empty contours."""
+    return np.array([c[len(c) // 2] if len(c) else -1 for c in prims.contours], dtype=np.int64)

@@ -1,0 +1,183 @@
+"""Elementary grasping actions as oppositions of two virtual fingers (paper §4.1; DESIGN §5.3).
+
+An opposition is a TCP frame (Z along the fingers into the object, X the line between the
+virtual fingers, Y = Z × X), an initial aperture and a sense (close, or open for EGA 2).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ega.geometry.plane import CommonPlanes
+from ega.geometry.vectors import frames, normalize, rowdot
+from ega.params import EgaParams
+
+CLOSE, OPEN = 1, -1
+"""Values of :attr:`Oppositions.sense`: fingers close onto the object, or open inside it."""
+
+SENSE_NAMES = {CLOSE: "close", OPEN: "open"}
+
+
+@dataclass(frozen=True, eq=False)
+class Oppositions:
+    """N oppositions (grasp hypotheses), vectorised.
+
+    Attributes:
+        tcp: (N, 4, 4) T_world_tcp, right-handed and orthonormal [m].
+        aperture: (N,) initial distance between the virtual fingers [m].
+        sense: (N,) :data:`CLOSE` or :data:`OPEN`.
+        ega: (N,) EGA type 1–4.
+        parents: (N, 2) parent primitive indices; for EGA 3 and 4 the first is the primitive
+            the grasp is centred on.
+        contours: (N, 2) the parents' contour indices, in the same order.
+        normal: (N, 3) n_p of the common plane the opposition came from.
+        parent_distance: (N,) d_p [m].
+        source: (N,) index of the core opposition an embodiment's grasp was realised from
+            (the identity for the core's own oppositions).
+    """
+
+    tcp: NDArray[np.float64]
+    aperture: NDArray[np.float64]
+    sense: NDArray[np.int8]
+    ega: NDArray[np.int8]
+    parents: NDArray[np.int64]
+    contours: NDArray[np.int64]
+    normal: NDArray[np.float64]
+    parent_distance: NDArray[np.float64]
+    source: NDArray[np.int64]
+
+    def __len__(self) -> int:
+        return len(self.ega)
+
+    def take(self, index: NDArray) -> Oppositions:
+        """The subset (or reordering) selected by an index or boolean array."""
+        return Oppositions(**{k: v[index] for k, v in self.__dict__.items()})
+
+    @property
+    def position(self) -> NDArray[np.float64]:
+        """(N, 3) P_TCP [m]."""
+        return self.tcp[:, :3, 3]
+
+    @property
+    def approach(self) -> NDArray[np.float64]:
+        """(N, 3) Z_TCP, the approach direction."""
+        return self.tcp[:, :3, 2]
+
+    @classmethod
+    def empty(cls) -> Oppositions:
+        """No oppositions."""
+        return concatenate([])
+
+    def transformed(self, T: NDArray) -> Oppositions:
+        """The same oppositions moved by the rigid motion ``T`` (4×4)."""
+        T = np.asarray(T, dtype=float)
+        return Oppositions(
+            **{
+                **self.__dict__,
+                "tcp": T @ self.tcp,
+                "normal": self.normal @ T[:3, :3].T,
+            }
+        )
+
+
+def concatenate(parts: list[Oppositions]) -> Oppositions:
+    """Oppositions of several sets, in order."""
+    if not parts:
+        z = np.zeros
+        return Oppositions(
+            tcp=z((0, 4, 4)), aperture=z(0), sense=z(0, np.int8), ega=z(0, np.int8),
+            parents=z((0, 2), np.int64), contours=z((0, 2), np.int64), normal=z((0, 3)),
+            parent_distance=z(0), source=z(0, np.int64),
+        )
+    return Oppositions(
+        **{k: np.concatenate([p.__dict__[k] for p in parts]) for k in parts[0].__dict__}
+    )
+
+
+def _build(
+    planes: CommonPlanes,
+    mask: NDArray[np.bool_],
+    origin: NDArray,
+    x: NDArray,
+    y: NDArray,
+    z: NDArray,
+    aperture: NDArray | float,
+    sense: int,
+    ega: int,
+    parents: NDArray,
+    contours: NDArray,
+) -> Oppositions:
+    n = int(mask.sum())
+    return Oppositions(
+        tcp=frames(origin[mask], x[mask], y[mask], z[mask]),
+        aperture=np.broadcast_to(np.asarray(aperture, dtype=float), mask.shape)[mask].copy(),
+        sense=np.full(n, sense, dtype=np.int8),
+        ega=np.full(n, ega, dtype=np.int8),
+        parents=parents[mask],
+        contours=contours[mask],
+        normal=planes.normal[mask],
+        parent_distance=planes.distance[mask],
+        source=np.zeros(n, dtype=np.int64),
+    )
+
+
+def elementary_grasps(
+    planes: CommonPlanes,
+    X: NDArray,
+    pair_contours: NDArray,
+    params: EgaParams,
+) -> Oppositions:
+    """EGA 1–4 of every common plane, in the order EGA 1, 2, 3, 4.
+
+    Args:
+        planes: common planes of K parent pairs.
+        X: (N, 3) positions of all primitives [m] (to place EGA 3/4 on a parent).
+        pair_contours: (K, 2) the contours of parents i and j.
+        params: apertures, constraint (3), which types to make.
+    """
+    n_p, D, d_p = planes.normal, planes.direction, planes.distance
+    ij = np.stack([planes.i, planes.j], axis=1)
+    out: list[Oppositions] = []
+    z_down = -n_p
+    y_12 = np.cross(z_down, D)
+    opposite = (np.abs(rowdot(planes.theta_i, D)) < params.orthogonality_max) & (
+        np.abs(rowdot(planes.theta_j, D)) < params.orthogonality_max
+    )
+    if 1 in params.ega_types:
+        fits = opposite & (d_p < params.max_aperture)
+        d = np.minimum(d_p + params.encompass_clearance, params.max_aperture)
+        out.append(
+            _build(planes, fits, planes.point, D, y_12, z_down, d, CLOSE, 1, ij, pair_contours)
+        )
+    if 2 in params.ega_types:
+        fits = opposite & (d_p <= params.max_aperture)
+        out.append(
+            _build(planes, fits, planes.point, D, y_12, z_down, 0.0, OPEN, 2, ij, pair_contours)
+        )
+    for ega in (3, 4):
+        if ega not in params.ega_types:
+            continue
+        for k, (theta, here, there) in enumerate(
+            ((planes.theta_i, planes.i, planes.j), (planes.theta_j, planes.j, planes.i))
+        ):
+            t, ok = normalize(theta - rowdot(theta, n_p)[:, None] * n_p, eps=1e-9)
+            towards_other = X[there] - X[here]
+            order = ij if k == 0 else ij[:, ::-1]
+            cont = pair_contours if k == 0 else pair_contours[:, ::-1]
+            if ega == 3:  # Z = −n_p, Y = ±t, X = Y × Z pointing to the other parent
+                x = np.cross(t, z_down)
+                sign = np.where(rowdot(x, towards_other) < 0, -1.0, 1.0)[:, None]
+                y, x, z = t * sign, x * sign, z_down
+            else:  # X = n_p, Y = ±t, Z = X × Y pointing to the other parent
+                z = np.cross(n_p, t)
+                sign = np.where(rowdot(z, towards_other) < 0, -1.0, 1.0)[:, None]
+                x, y, z = n_p, t * sign, z * sign
+            out.append(
+                _build(planes, ok, X[here], x, y, z, params.pinch_aperture, CLOSE, ega, order,
+                       cont)
+            )
+    result = concatenate(out)
+    return Oppositions(**{**result.__dict__, "source": np.arange(len(result), dtype=np.int64)})

@@ -1,0 +1,58 @@
+"""Every threshold of the hypothesis stage, named and documented, with DESIGN's defaults."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields, replace
+from typing import Any
+
+
+@dataclass(frozen=True)
+class RelationParams:
+    """Thresholds of the relations between primitives and contours (paper §3.3, DESIGN §5.1)."""
+
+    coplanarity_max_angle: float = math.radians(10.0)
+    """β_max [rad]: primitives are co-planar when |cop| ≥ cos β_max."""
+    cocolour_min: float = 0.85
+    """Primitives are co-colour when coc = 1 − d_c ≥ this (d_c the RGB distance / √3)."""
+    contour_pass_fraction: float = 0.7
+    """Contours are co-planar (co-colour) when at least this fraction of their associations is."""
+    min_associations: int = 3
+    """A contour pair needs at least this many non-degenerate associations to be judged."""
+    association_offset_spacings: float = 1.0
+    """An association (a in A, b in B) is kept when b lies within this many of B's primitive
+    spacings of the line through X_a perpendicular to Θ_a [spacings]."""
+    association_min_offset: float = 0.005
+    """Floor of that tolerance, also used for single-primitive contours [m]."""
+
+    @property
+    def cop_min(self) -> float:
+        """cos β_max: the smallest |cop| that counts as co-planar."""
+        return math.cos(self.coplanarity_max_angle)
+
+
+@dataclass(frozen=True)
+class EgaParams:
+    """Parameters of the four elementary grasping actions (paper §4.1, DESIGN §5.3)."""
+
+    max_aperture: float = 0.068
+    """d_max [m]: the largest opening of the (virtual) fingers; PG70 default."""
+    pinch_aperture: float = 0.03
+    """Initial opening for the pinch grasps EGA 3 and 4 [m]."""
+    encompass_clearance: float = 0.02
+    """EGA 1 opens to min(d_p + this, d_max), so the fingers pass outside the edges [m]."""
+    orthogonality_max: float = 0.3
+    """C of constraint (3): EGA 1 and 2 need |Θ_i·D| < C and |Θ_j·D| < C."""
+    ega_types: frozenset[int] = frozenset({1, 2, 3, 4})
+    """Which EGA types to generate."""
+
+
+def override(params: Any, values: dict[str, Any], source: str = "parameters") -> Any:
+    """A copy of a params dataclass with ``values`` replaced; unknown keys list the valid ones."""
+    from ega.errors import InputError
+
+    valid = {f.name for f in fields(params)}
+    for key in values:
+        if key not in valid:
+            raise InputError(source, key, f"unknown parameter; valid: {', '.join(sorted(valid))}")
+    return replace(params, **values)

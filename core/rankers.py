@@ -1,0 +1,62 @@
+"""Built-in rankers (a plugin like any other): ``verticality`` (the paper's R_S) and ``random``."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ega.geometry.oppositions import Oppositions
+from ega.hookspecs import hookimpl
+from ega.registry import Registry
+from ega.specs import RankerSpec, RankingContext
+
+WORLD_DOWN = np.array([0.0, 0.0, -1.0])
+
+
+@dataclass(frozen=True)
+class VerticalityRanker:
+    """R_S = Z_TCP · (−Z_W) ∈ [−1, 1] (paper §5.2): vertical top-down grasps first."""
+
+    name: str = "verticality"
+
+    def score(self, grasps: Oppositions, context: RankingContext) -> NDArray[np.float64]:
+        """(N,) R_S of each grasp."""
+        return grasps.approach @ WORLD_DOWN
+
+
+@dataclass(frozen=True)
+class RandomRanker:
+    """Uniform random scores in [0, 1) from the context's generator (a baseline)."""
+
+    name: str = "random"
+
+    def score(self, grasps: Oppositions, context: RankingContext) -> NDArray[np.float64]:
+        """(N,) random scores."""
+        return context.rng.random(len(grasps))
+
+
+def rank(scores: NDArray) -> NDArray[np.int64]:
+    """Indices that sort ``scores`` best first; ties keep their input order."""
+    return np.argsort(-np.asarray(scores, dtype=float), kind="stable")
+
+
+def _no_argument(cls: type) -> object:
+    def factory(argument: str | None) -> object:
+        if argument:
+            from ega.errors import EgaError
+
+            raise EgaError(f"ranker {cls().name!r} takes no argument, got {argument!r}")
+        return cls()
+
+    return factory
+
+
+@hookimpl
+def ega_register_rankers(register: Registry[RankerSpec]) -> None:
+    """The built-in rankers."""
+    register.add(RankerSpec("verticality", "R_S = Z_TCP·(−Z_W): top-down grasps first (paper "
+                                           "§5.2)", _no_argument(VerticalityRanker)))
+    register.add(RankerSpec("random", "uniform random order (baseline)",
+                            _no_argument(RandomRanker)))

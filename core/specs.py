@@ -1,0 +1,153 @@
+"""What plugins register: embodiments, vision backends and rankers, and the interfaces they give.
+
+A plugin registers a *spec* (name, one-line summary, factory); the factory builds the object on
+first use, so listing plugins never imports a heavy model.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
+
+import numpy as np
+from numpy.typing import NDArray
+
+if TYPE_CHECKING:
+    from ega.camera import StereoCalibration
+    from ega.geometry.oppositions import Oppositions
+    from ega.primitives import PrimitiveSet
+
+
+# --- embodiments --------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class GraspCapabilities:
+    """What a hand can do, in the core's terms of two virtual fingers.
+
+    Attributes:
+        ega_types: the EGA types (1–4) it performs.
+        max_aperture: d_max, the widest opening of its virtual fingers [m].
+        pinch_aperture: initial opening for EGA 3 and 4 [m].
+        grasp_depth: distance from the fingertips back to the TCP along Z_TCP [m].
+        approach_distance: how far back along Z_TCP the approach pose lies [m].
+        symmetric: True when X_TCP and −X_TCP are the same grasp (a parallel gripper).
+    """
+
+    ega_types: frozenset[int]
+    max_aperture: float
+    pinch_aperture: float
+    grasp_depth: float
+    approach_distance: float
+    symmetric: bool = True
+
+
+@runtime_checkable
+class Embodiment(Protocol):
+    """A robot and its hand, seen through two virtual fingers."""
+
+    name: str
+    capabilities: GraspCapabilities
+
+    def realise(self, oppositions: Oppositions) -> Oppositions:
+        """This hand's grasps for the core's oppositions (``source`` names the opposition each
+        came from); may return several per opposition, or none for a type it cannot do."""
+        ...
+
+
+@dataclass(frozen=True)
+class EmbodimentSpec:
+    """Registered by ``ega_register_embodiments``; ``factory()`` builds the embodiment."""
+
+    name: str
+    summary: str
+    factory: Callable[[], Embodiment]
+    metadata: dict[str, Any] = field(default_factory=dict, compare=False)
+
+
+# --- vision backends ----------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, eq=False)
+class Capture:
+    """One look at the scene.
+
+    Attributes:
+        left, right: (H, W, 3) uint8 RGB images (None for a backend that needs none).
+        calibration: the stereo calibration of the pair.
+        depth: optional (H, W) ground-truth depth of the left view [m] (simulation only).
+        segmentation: optional (H, W) ground-truth geom ids of the left view (simulation only).
+        world: optional simulator handle, for backends that read the simulator (``oracle``).
+    """
+
+    left: NDArray[np.uint8] | None
+    right: NDArray[np.uint8] | None
+    calibration: StereoCalibration
+    depth: NDArray[np.float32] | None = None
+    segmentation: NDArray[np.int32] | None = None
+    world: Any = None
+
+
+@runtime_checkable
+class VisionBackend(Protocol):
+    """Turns a capture into 3D edge primitives in the world frame."""
+
+    name: str
+
+    def perceive(self, capture: Capture) -> PrimitiveSet:
+        """3D primitives and contours of ``capture`` (world frame, colour sides as the format)."""
+        ...
+
+
+@dataclass(frozen=True)
+class VisionBackendSpec:
+    """Registered by ``ega_register_vision_backends``; ``factory()`` builds the backend."""
+
+    name: str
+    summary: str
+    factory: Callable[[], VisionBackend]
+    metadata: dict[str, Any] = field(default_factory=dict, compare=False)
+
+
+# --- rankers ------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, eq=False)
+class RankingContext:
+    """What a ranker may know besides the grasps.
+
+    Attributes:
+        camera_position: (3,) the (left) camera centre [m].
+        optical_axis: (3,) unit optical axis, if known.
+        rng: random generator (seeded by the run).
+    """
+
+    camera_position: NDArray[np.float64]
+    optical_axis: NDArray[np.float64] | None = None
+    rng: np.random.Generator = field(default_factory=lambda: np.random.default_rng(0))
+
+
+@runtime_checkable
+class Ranker(Protocol):
+    """Scores grasps; higher is tried first."""
+
+    name: str
+
+    def score(self, grasps: Oppositions, context: RankingContext) -> NDArray[np.float64]:
+        """(N,) scores of the N grasps."""
+        ...
+
+
+@dataclass(frozen=True)
+class RankerSpec:
+    """Registered by ``ega_register_rankers``.
+
+    ``factory(argument)`` builds the ranker; ``argument`` is what follows ``:`` in the CLI value
+    (``learned:MODEL.npz`` → ``"MODEL.npz"``), or None.
+    """
+
+    name: str
+    summary: str
+    factory: Callable[[str | None], Ranker]
+    metadata: dict[str, Any] = field(default_factory=dict, compare=False)

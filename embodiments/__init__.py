@@ -1,0 +1,1 @@
+"""Built-in embodiments (each a plugin registered through the ``ega`` entry-point group)."""
