@@ -1,0 +1,196 @@
+"""Known-geometry cases checked against the paper's formulas (§3.3, §4.1)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from ega.geometry.contours import contour_relations, parent_primitives
+from ega.geometry.oppositions import CLOSE, OPEN
+from ega.geometry.plane import common_planes
+from ega.geometry.relations import coc, cop
+from ega.hypotheses import generate
+from ega.params import EgaParams, RelationParams
+from ega.primitives import PrimitiveSet
+from ega.synthetic import EdgeSceneBuilder, box_top
+
+RED, BLUE, GREY = (0.8, 0.1, 0.1), (0.1, 0.2, 0.9), (0.5, 0.5, 0.5)
+
+
+def two_edges(a0, a1, b0, b1, camera=(0.0, 0.0, 1.0), inside=RED, inside_b=None,
+              spacing=0.005) -> PrimitiveSet:
+    """Two straight edges; the face between them has colour ``inside`` (``inside_b`` on B)."""
+    builder = EdgeSceneBuilder(np.asarray(camera), spacing)
+    a0, a1, b0, b1 = (np.asarray(v, float) for v in (a0, a1, b0, b1))
+    centre = (a0 + a1 + b0 + b1) / 4
+    builder.edge(a0, a1, centre, inside)
+    builder.edge(b0, b1, centre, inside if inside_b is None else inside_b)
+    return builder.build()
+
+
+def by_type(hyps, ega):
+    o = hyps.oppositions
+    return o.take(o.ega == ega)
+
+
+def test_box_top_from_above_gives_vertical_ega1_across_the_parents():
+    prims = box_top(size=(0.05, 0.05), height=0.1)
+    hyps = generate(prims)
+    ega1 = by_type(hyps, 1)
+    assert len(ega1) == 2  # the two pairs of opposite edges
+    parents = parent_primitives(prims)
+    for k in range(len(ega1)):
+        T = ega1.tcp[k]
+        np.testing.assert_allclose(T[:3, 2], [0, 0, -1], atol=1e-9)  # Z_TCP straight down
+        i, j = ega1.parents[k]
+        assert {i, j} <= set(parents.tolist())
+        Xi, Xj = prims.position[i], prims.position[j]
+        D = (Xj - Xi) / np.linalg.norm(Xj - Xi)
+        np.testing.assert_allclose(T[:3, 0], D, atol=1e-9)  # X_TCP along the parents' line
+        np.testing.assert_allclose(T[:3, 3], (Xi + Xj) / 2, atol=1e-12)  # P_TCP = P_p
+        d_p = np.linalg.norm(Xj - Xi)
+        assert d_p < ega1.aperture[k] <= EgaParams().max_aperture
+        assert ega1.sense[k] == CLOSE
+
+
+def test_box_top_gives_ega3_and_ega4_on_each_parent():
+    prims = box_top(size=(0.05, 0.05), height=0.1)
+    hyps = generate(prims)
+    for ega in (3, 4):
+        grasps = by_type(hyps, ega)
+        assert len(grasps) == 4  # two per similar pair, one on each parent
+        for k in range(len(grasps)):
+            here, there = grasps.parents[k]
+            T = grasps.tcp[k]
+            np.testing.assert_allclose(T[:3, 3], prims.position[here], atol=1e-12)
+            # Y_TCP along the parent's edge (projected on the plane: here horizontal)
+            assert abs(abs(T[:3, 1] @ prims.direction[here]) - 1) < 1e-9
+            towards = prims.position[there] - prims.position[here]
+            if ega == 3:
+                np.testing.assert_allclose(T[:3, 2], [0, 0, -1], atol=1e-9)
+                assert T[:3, 0] @ towards > 0
+            else:
+                np.testing.assert_allclose(np.abs(T[:3, 0]), [0, 0, 1], atol=1e-9)  # X = n_p
+                assert T[:3, 2] @ towards > 0  # approaching the edge from outside
+            assert grasps.aperture[k] == EgaParams().pinch_aperture
+
+
+def test_ega2_is_closed_and_opens():
+    hyps = generate(box_top())
+    ega2 = by_type(hyps, 2)
+    assert len(ega2) == 2
+    assert np.all(ega2.aperture == 0) and np.all(ega2.sense == OPEN)
+
+
+def test_pair_breaking_constraint_3_gives_no_ega1_or_ega2():
+    # two facing edges whose middles are offset along them: |Θ·D| = 0.6 > C = 0.3
+    prims = two_edges((0, 0, 0.1), (0.06, 0, 0.1), (0.02, 0.04, 0.1), (0.10, 0.04, 0.1))
+    hyps = generate(prims)
+    assert hyps.counts["similar_pairs"] == 1
+    assert set(hyps.oppositions.ega.tolist()) == {3, 4}
+
+
+def test_constraint_3_threshold_is_the_parameter_c():
+    prims = two_edges((0, 0, 0.1), (0.06, 0, 0.1), (0.02, 0.04, 0.1), (0.10, 0.04, 0.1))
+    hyps = generate(prims, ega_params=EgaParams(orthogonality_max=0.65))
+    assert {1, 2} <= set(hyps.oppositions.ega.tolist())
+
+
+def test_non_coplanar_pair_gives_nothing():
+    # skew edges: one along x at z = 0.1, the other along z-ish, 4 cm away
+    prims = two_edges((0, 0, 0.1), (0.06, 0, 0.1), (0.03, 0.04, 0.07), (0.03, 0.06, 0.13))
+    value, ok = cop(prims, np.array([3]), np.array([prims.contours[1][3]]))
+    assert ok[0] and abs(value[0]) < np.cos(np.radians(10))
+    hyps = generate(prims)
+    assert hyps.counts["similar_pairs"] == 0
+    assert len(hyps.oppositions) == 0
+
+
+def test_different_colours_facing_each_other_give_nothing():
+    prims = two_edges((0, 0, 0.1), (0.06, 0, 0.1), (0, 0.04, 0.1), (0.06, 0.04, 0.1),
+                      inside=RED, inside_b=BLUE)
+    i, j = prims.contours[0][5], prims.contours[1][5]
+    assert coc(prims, np.array([i]), np.array([j]))[0] < RelationParams().cocolour_min
+    hyps = generate(prims)
+    assert hyps.counts["similar_pairs"] == 0 and len(hyps.oppositions) == 0
+
+
+def test_same_colours_facing_each_other_are_similar():
+    prims = two_edges((0, 0, 0.1), (0.06, 0, 0.1), (0, 0.04, 0.1), (0.06, 0.04, 0.1))
+    hyps = generate(prims)
+    assert hyps.counts["similar_pairs"] == 1
+    assert hyps.relations.associations[hyps.relations.similar][0] >= 3
+
+
+@pytest.mark.parametrize("camera", [(0.0, 0.0, 1.0), (0.0, 0.0, -1.0), (0.5, 0.2, 0.3)])
+def test_chosen_normal_faces_the_camera(camera):
+    prims = two_edges((0, 0, 0.1), (0.06, 0, 0.1), (0, 0.04, 0.1), (0.06, 0.04, 0.1),
+                      camera=camera)
+    parents = parent_primitives(prims)
+    planes = common_planes(prims, parents[:1], parents[1:])
+    assert len(planes) == 1
+    n = planes.normal[0]
+    assert n @ (planes.point[0] - np.asarray(camera)) < 0
+    np.testing.assert_allclose(np.abs(n), [0, 0, 1], atol=1e-9)
+
+
+def test_cop_matches_the_formula_and_is_axial():
+    rng = np.random.default_rng(1)
+    X = rng.normal(size=(2, 3))
+    T = rng.normal(size=(2, 3))
+    prims = PrimitiveSet.from_arrays(X, T, [[0], [1]], camera_position=[0, 0, 2])
+    v = X[1] - X[0]
+    t = T / np.linalg.norm(T, axis=1, keepdims=True)
+    ni = np.cross(t[0], v) / np.linalg.norm(np.cross(t[0], v))
+    nj = np.cross(t[1], v) / np.linalg.norm(np.cross(t[1], v))
+    value, ok = cop(prims, np.array([0]), np.array([1]))
+    assert ok[0] and value[0] == pytest.approx(nj @ ni)
+    flipped = PrimitiveSet.from_arrays(X, T * [[1], [-1]], [[0], [1]], camera_position=[0, 0, 2])
+    assert abs(cop(flipped, np.array([0]), np.array([1]))[0][0]) == pytest.approx(abs(value[0]))
+
+
+def test_degenerate_pair_carries_no_plane():
+    X = np.array([[0, 0, 0], [0.1, 0, 0]], float)
+    T = np.array([[1, 0, 0], [0, 1, 0]], float)  # Θ_0 ∥ V
+    prims = PrimitiveSet.from_arrays(X, T, [[0], [1]], camera_position=[0, 0, 1])
+    value, ok = cop(prims, np.array([0]), np.array([1]))
+    assert not ok[0] and value[0] == 0
+
+
+def test_coc_uses_the_facing_sides():
+    # primitive 0 at y = 0 and 1 at y = 0.04, both along +x, camera above
+    X = np.array([[0, 0, 0.1], [0, 0.04, 0.1]], float)
+    T = np.array([[1, 0, 0], [1, 0, 0]], float)
+    # s = (C − X) × Θ with C above: for Θ = +x, s points to +y (left of the walk as seen)
+    left = np.array([RED, BLUE])  # 0's +y side red (faces 1); 1's +y side blue (away from 0)
+    right = np.array([GREY, RED])  # 1's −y side red (faces 0)
+    prims = PrimitiveSet.from_arrays(X, T, [[0], [1]], [0, 0, 1], left, right)
+    np.testing.assert_allclose(prims.side_normals()[0], [0, 1, 0], atol=1e-12)
+    assert coc(prims, np.array([0]), np.array([1]))[0] == pytest.approx(1.0)
+    swapped = PrimitiveSet.from_arrays(X, T, [[0], [1]], [0, 0, 1], right, left)
+    assert coc(swapped, np.array([0]), np.array([1]))[0] < 0.7
+
+
+def test_aperture_limits_ega1_and_ega2():
+    wide = box_top(size=(0.08, 0.08))  # d_p = 0.08 > d_max = 0.068
+    hyps = generate(wide)
+    assert not ({1, 2} & set(hyps.oppositions.ega.tolist()))
+    hyps = generate(wide, ega_params=EgaParams(max_aperture=0.1))
+    ega1 = by_type(hyps, 1)
+    assert len(ega1) == 2
+    np.testing.assert_allclose(ega1.aperture, 0.1)  # min(d_p + clearance, d_max)
+
+
+def test_only_requested_types_are_made():
+    hyps = generate(box_top(), ega_params=EgaParams(ega_types=frozenset({1, 3})))
+    assert set(hyps.oppositions.ega.tolist()) == {1, 3}
+
+
+def test_contour_relation_needs_three_associations():
+    # two short facing edges with 2 primitives each -> at most 4 pooled associations, but
+    # with min_associations = 5 they are not judged similar
+    prims = two_edges((0, 0, 0.1), (0.01, 0, 0.1), (0, 0.04, 0.1), (0.01, 0.04, 0.1))
+    rel = contour_relations(prims, RelationParams())
+    assert rel.associations.max() == 4 and rel.similar.sum() == 1
+    rel = contour_relations(prims, RelationParams(min_associations=5))
+    assert rel.similar.sum() == 0
