@@ -8,7 +8,7 @@ it, s points to the left. Flipping Θ swaps the two sides.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
@@ -39,7 +39,7 @@ class PrimitiveSet:
     color_right: FloatArray
     contours: tuple[IntArray, ...]
     camera_position: FloatArray
-    pixel: FloatArray = field(default=None)  # type: ignore[assignment]
+    pixel: FloatArray | None = None
 
     def __post_init__(self) -> None:
         n = len(self.position)

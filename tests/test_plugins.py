@@ -9,7 +9,6 @@ import sys
 from pathlib import Path
 
 import pytest
-
 from ega import hookimpl
 from ega.errors import DuplicateNameError, RegistrationError, UnknownNameError
 from ega.plugins import PluginManager
@@ -109,9 +108,10 @@ def test_broken_plugin_does_not_break_help_or_listing(site):
     assert subprocess.run([*run, "--help"], env=env, capture_output=True).returncode == 0
     listing = subprocess.run([*run, "plugins"], env=env, capture_output=True, text=True)
     assert listing.returncode == 0
-    broken_line = [line for line in listing.stdout.splitlines() if line.startswith("broken")]
+    lines = listing.stdout.splitlines()
+    broken_line = [line for line in lines if line.startswith("broken")]
     assert len(broken_line) == 1 and "BROKEN" in broken_line[0] and "ImportError" in broken_line[0]
-    assert any(line.startswith("fakebot") and " ok " in line for line in listing.stdout.splitlines())
+    assert any(line.startswith("fakebot") and " ok " in line for line in lines)
     data = json.loads(subprocess.run([*run, "plugins", "--json"], env=env, capture_output=True,
                                      text=True, check=True).stdout)
     status = {p["name"]: p["status"] for p in data["plugins"]}

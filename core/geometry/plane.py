@@ -5,10 +5,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import NDArray
-
 from ega.geometry.vectors import normalize, rowdot
 from ega.primitives import PrimitiveSet
+from numpy.typing import NDArray
 
 
 @dataclass(frozen=True, eq=False)
@@ -61,6 +60,6 @@ def common_planes(prims: PrimitiveSet, i: NDArray, j: NDArray) -> CommonPlanes:
     towards_camera = rowdot(n, P - prims.camera_position) < 0
     n = np.where(towards_camera[:, None], n, -n)
     return CommonPlanes(
-        i=i[ok], j=j[ok], pair_index=np.flatnonzero(ok), point=P[ok], normal=n[ok], direction=D[ok], distance=d_p[ok],
-        theta_i=ti[ok], theta_j=tj[ok],
+        i=i[ok], j=j[ok], pair_index=np.flatnonzero(ok), point=P[ok], normal=n[ok],
+        direction=D[ok], distance=d_p[ok], theta_i=ti[ok], theta_j=tj[ok],
     )
