@@ -10,9 +10,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import NDArray
-
 from ega.primitives import PrimitiveSet
+from numpy.typing import NDArray
 
 FLOOR_GREY = (0.5, 0.5, 0.5)
 

@@ -8,7 +8,6 @@ import sys
 from typing import Any
 
 import click
-
 from ega.errors import EgaError
 
 

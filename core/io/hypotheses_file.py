@@ -5,9 +5,8 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
-
 from ega.geometry.oppositions import SENSE_NAMES, Oppositions
+from numpy.typing import NDArray
 
 FORMAT = "ega.hypotheses/1"
 
