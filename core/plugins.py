@@ -18,6 +18,7 @@ from functools import cached_property
 from typing import Any, TypeVar
 
 import pluggy
+
 from ega import hookspecs
 from ega.errors import EgaError
 from ega.registry import Registry

@@ -5,11 +5,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import NDArray
+
 from ega.geometry.oppositions import Oppositions
 from ega.hookspecs import hookimpl
 from ega.registry import Registry
 from ega.specs import RankerSpec, RankingContext
-from numpy.typing import NDArray
 
 WORLD_DOWN = np.array([0.0, 0.0, -1.0])
 

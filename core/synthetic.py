@@ -10,8 +10,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from ega.primitives import PrimitiveSet
 from numpy.typing import NDArray
+
+from ega.primitives import PrimitiveSet
 
 FLOOR_GREY = (0.5, 0.5, 0.5)
 

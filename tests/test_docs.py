@@ -7,6 +7,7 @@ import re
 from pathlib import Path
 
 import pytest
+
 from ega import hookspecs
 
 DOCS = Path(__file__).resolve().parents[1] / "docs"

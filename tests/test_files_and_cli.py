@@ -12,6 +12,7 @@ import jsonschema
 import numpy as np
 import pytest
 from click.testing import CliRunner
+
 from ega.cli import cli
 from ega.errors import InputError
 from ega.io.primitives_file import primitives_to_dict, read_primitives, write_primitives

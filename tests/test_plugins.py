@@ -9,12 +9,13 @@ import sys
 from pathlib import Path
 
 import pytest
+from plugin_fixtures import EMBODIMENT_PLUGIN, forget_modules, make_distribution
+
 from ega import hookimpl
 from ega.errors import DuplicateNameError, RegistrationError, UnknownNameError
 from ega.plugins import PluginManager
 from ega.registry import Registry
 from ega.specs import EmbodimentSpec, RankerSpec, VisionBackendSpec
-from plugin_fixtures import EMBODIMENT_PLUGIN, forget_modules, make_distribution
 
 BROKEN_ON_IMPORT = "raise ImportError('missing dependency: libfoo')\n"
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 import sys
 
 import click
+
 from ega._version import __version__
 from ega.cli.base import EgaGroup
 

@@ -8,6 +8,7 @@ import sys
 from typing import Any
 
 import click
+
 from ega.errors import EgaError
 
 

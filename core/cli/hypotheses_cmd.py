@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import click
+
 from ega.cli.base import echo_json
 
 
@@ -29,6 +30,7 @@ def hypotheses(
 ) -> None:
     """Print the grasp hypotheses of primitives FILE (ega.primitives/1), best first."""
     import numpy as np
+
     from ega.errors import EgaError
     from ega.hypotheses import generate
     from ega.io.hypotheses_file import hypotheses_to_dict

@@ -5,6 +5,7 @@ from __future__ import annotations
 from typing import Any
 
 import click
+
 from ega.cli.base import echo_json, warn_broken_plugins
 
 

@@ -14,10 +14,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import NDArray
+
 from ega.geometry.relations import coc, cop
 from ega.params import RelationParams
 from ega.primitives import PrimitiveSet
-from numpy.typing import NDArray
 
 ROW_CHUNK = 1024
 """Rows of the dense member × member offset matrix handled at once (bounds memory)."""

@@ -9,10 +9,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import NDArray
+
 from ega.geometry.plane import CommonPlanes
 from ega.geometry.vectors import frames, normalize, rowdot
 from ega.params import EgaParams
-from numpy.typing import NDArray
 
 CLOSE, OPEN = 1, -1
 """Values of :attr:`Oppositions.sense`: fingers close onto the object, or open inside it."""

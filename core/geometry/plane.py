@@ -5,9 +5,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import NDArray
+
 from ega.geometry.vectors import normalize, rowdot
 from ega.primitives import PrimitiveSet
-from numpy.typing import NDArray
 
 
 @dataclass(frozen=True, eq=False)

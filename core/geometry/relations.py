@@ -7,9 +7,10 @@ Every function is vectorised over pairs: ``i`` and ``j`` are equal-length index 
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import NDArray
+
 from ega.geometry.vectors import normalize, rowdot
 from ega.primitives import PrimitiveSet
-from numpy.typing import NDArray
 
 SQRT3 = float(np.sqrt(3.0))
 

@@ -5,8 +5,9 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from ega.geometry.oppositions import SENSE_NAMES, Oppositions
 from numpy.typing import NDArray
+
+from ega.geometry.oppositions import SENSE_NAMES, Oppositions
 
 FORMAT = "ega.hypotheses/1"
 

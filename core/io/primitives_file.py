@@ -11,6 +11,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+
 from ega.errors import InputError
 from ega.io.jsonio import load_json, number, vectors, write_json
 from ega.primitives import PrimitiveSet

@@ -4,6 +4,7 @@ implementation and as the benchmark's baseline."""
 from __future__ import annotations
 
 import numpy as np
+
 from ega.geometry.contours import contour_spacing
 from ega.params import RelationParams
 from ega.primitives import PrimitiveSet

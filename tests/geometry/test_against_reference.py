@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import pytest
+
 from ega.geometry.contours import contour_relations
 from ega.params import RelationParams
 from ega.synthetic import random_boxes

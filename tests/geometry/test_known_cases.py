@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from ega.geometry.contours import contour_relations, parent_primitives
 from ega.geometry.oppositions import CLOSE, OPEN
 from ega.geometry.plane import common_planes

@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
 from ega.geometry.oppositions import Oppositions
 from ega.hypotheses import generate
 from ega.params import EgaParams
 from ega.primitives import PrimitiveSet
 from ega.synthetic import random_boxes
-from hypothesis import given, settings
-from hypothesis import strategies as st
 
 
 def assert_frames_valid(grasps: Oppositions) -> None:
