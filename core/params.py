@@ -18,12 +18,15 @@ class RelationParams:
     contour_pass_fraction: float = 0.7
     """Contours are co-planar (co-colour) when at least this fraction of their associations is."""
     min_associations: int = 3
-    """A contour pair needs at least this many non-degenerate associations to be judged."""
-    association_offset_spacings: float = 1.0
+    """A contour pair needs at least this many non-degenerate associations to be judged (fewer
+    only when its shorter contour cannot give that many: two per primitive, both directions)."""
+    association_offset_spacings: float = 0.75
     """An association (a in A, b in B) is kept when b lies within this many of B's primitive
-    spacings of the line through X_a perpendicular to Θ_a [spacings]."""
-    association_min_offset: float = 0.005
-    """Floor of that tolerance, also used for single-primitive contours [m]."""
+    spacings of the line through X_a perpendicular to Θ_a [spacings]. Where B spans that line
+    its nearest primitive is within half a spacing; 0.75 allows for uneven sampling without
+    associating primitives beyond B's end."""
+    association_single_offset: float = 0.005
+    """The tolerance for a contour of one primitive, which has no spacing [m]."""
 
     @property
     def cop_min(self) -> float:

@@ -3,10 +3,11 @@
 For every primitive a of contour A and every other contour B, the *associated* primitive of B is
 the one closest to the line through X_a perpendicular to Θ_a, i.e. minimising |Θ_a·(X_b − X_a)|;
 it is kept when that offset is within the tolerance of B (``association_offset_spacings`` of B's
-median primitive spacing, at least ``association_min_offset``). Associations of A→B and B→A are
+median primitive spacing, or ``association_single_offset`` for a one-primitive contour). Associations of A→B and B→A are
 pooled. A contour pair is *similar* (co-planar and co-colour) when it has at least
-``min_associations`` non-degenerate associations and at least ``contour_pass_fraction`` of them
-are co-planar and at least that fraction co-colour.
+``min_associations`` non-degenerate associations (or, for contours too short to give that many,
+two per primitive of the shorter contour: both directions of each facing pair) and at least
+``contour_pass_fraction`` of them are co-planar and at least that fraction co-colour.
 """
 
 from __future__ import annotations
@@ -73,7 +74,8 @@ def associate(
     starts = (np.cumsum(lengths) - lengths)[nonempty]
     seg_contour = np.arange(prims.contour_count)[nonempty]
     spacing = contour_spacing(prims)
-    tol = np.fmax(params.association_offset_spacings * spacing, params.association_min_offset)
+    tol = np.where(np.isfinite(spacing), params.association_offset_spacings * spacing,
+                   params.association_single_offset)
     X = prims.position[members]
     T = prims.direction[members]
     tx_all = X @ T.T  # tx_all[b, a] = Θ_a · X_b  (computed once, sliced per chunk)
@@ -104,6 +106,7 @@ def associate(
 def contour_relations(prims: PrimitiveSet, params: RelationParams) -> ContourRelations:
     """Relations of all contour pairs (vectorised over associations)."""
     n_contours = prims.contour_count
+    lengths = np.array([len(c) for c in prims.contours], dtype=np.int64)
     a, b, ca, cb = associate(prims, params)
     value, ok = cop(prims, a, b)
     coplanar = ok & (np.abs(value) >= params.cop_min)
@@ -119,8 +122,10 @@ def contour_relations(prims: PrimitiveSet, params: RelationParams) -> ContourRel
     safe = np.maximum(assoc, 1)
     cop_fraction = n_cop[seen] / safe
     coc_fraction = n_coc[seen] / safe
+    shorter = np.minimum(lengths[pairs[:, 0]], lengths[pairs[:, 1]])
+    required = np.minimum(params.min_associations, 2 * shorter)
     similar = (
-        (assoc >= params.min_associations)
+        (assoc >= np.maximum(required, 1))
         & (cop_fraction >= params.contour_pass_fraction)
         & (coc_fraction >= params.contour_pass_fraction)
     )

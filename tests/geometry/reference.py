@@ -13,8 +13,8 @@ from ega.primitives import PrimitiveSet
 def reference_similar_pairs(prims: PrimitiveSet, params: RelationParams) -> set[tuple[int, int]]:
     """The similar contour pairs, computed one association at a time."""
     spacing = contour_spacing(prims)
-    tol = [max(params.association_offset_spacings * s if np.isfinite(s) else 0.0,
-               params.association_min_offset) for s in spacing]
+    tol = [params.association_offset_spacings * s if np.isfinite(s)
+           else params.association_single_offset for s in spacing]
     side = prims.side_normals()
     counts: dict[tuple[int, int], list[int]] = {}
     for A, ca in enumerate(prims.contours):

@@ -187,10 +187,26 @@ def test_only_requested_types_are_made():
 
 
 def test_contour_relation_needs_three_associations():
-    # two short facing edges with 2 primitives each -> at most 4 pooled associations, but
-    # with min_associations = 5 they are not judged similar
-    prims = two_edges((0, 0, 0.1), (0.01, 0, 0.1), (0, 0.04, 0.1), (0.01, 0.04, 0.1))
+    # long facing edges that overlap by a single primitive's width: too few associations
+    prims = two_edges((0, 0, 0.1), (0.05, 0, 0.1), (0.045, 0.04, 0.1), (0.095, 0.04, 0.1))
     rel = contour_relations(prims, RelationParams())
-    assert rel.associations.max() == 4 and rel.similar.sum() == 1
-    rel = contour_relations(prims, RelationParams(min_associations=5))
-    assert rel.similar.sum() == 0
+    assert 0 < rel.associations.max() < 3 and rel.similar.sum() == 0
+    # full overlap: plenty
+    prims = two_edges((0, 0, 0.1), (0.05, 0, 0.1), (0, 0.04, 0.1), (0.05, 0.04, 0.1))
+    rel = contour_relations(prims, RelationParams())
+    assert rel.associations.max() == 20 and rel.similar.sum() == 1
+
+
+def test_short_contours_need_two_associations_per_primitive():
+    # single-primitive contours facing each other: a→b and b→a are all there can be
+    X = np.array([[0, 0, 0.1], [0, 0.04, 0.1]], float)
+    T = np.array([[1, 0, 0], [1, 0, 0]], float)
+    colours = np.array([RED, RED])
+    prims = PrimitiveSet.from_arrays(X, T, [[0], [1]], [0, 0, 1], colours, colours)
+    rel = contour_relations(prims, RelationParams())
+    assert rel.associations.tolist() == [2] and rel.similar.tolist() == [True]
+    hyps = generate(prims)
+    assert {1, 2, 3, 4} == set(hyps.oppositions.ega.tolist())
+    # 2-primitive contours give at most 4; min_associations = 5 then asks for all 4
+    prims = two_edges((0, 0, 0.1), (0.01, 0, 0.1), (0, 0.04, 0.1), (0.01, 0.04, 0.1))
+    assert contour_relations(prims, RelationParams(min_associations=5)).similar.sum() == 1
