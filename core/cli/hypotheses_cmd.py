@@ -87,7 +87,7 @@ def hypotheses(
     click.echo(f"{'#':>4} {'ega':>3} {'score':>7} {'aperture':>8}  {'position [m]':<26}"
                f"{'approach Z_TCP':<24} parents")
     for k in range(shown):
-        p, z = grasps.position[k], grasps.approach[k]
+        p, z = grasps.position[k] + 0.0, np.round(grasps.approach[k], 3) + 0.0  # no -0.000
         click.echo(
             f"{k + 1:>4} {grasps.ega[k]:>3} {scores[k]:>7.3f} {grasps.aperture[k]:>8.4f}  "
             f"{p[0]:>8.4f}{p[1]:>8.4f}{p[2]:>8.4f}  {z[0]:>7.3f}{z[1]:>7.3f}{z[2]:>7.3f}  "
