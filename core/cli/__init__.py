@@ -21,6 +21,9 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "backends": ("ega.cli.plugins_cmd", "List the registered vision backends."),
     "rankers": ("ega.cli.plugins_cmd", "List the registered grasp rankers."),
     "hypotheses": ("ega.cli.hypotheses_cmd", "Grasp hypotheses of a primitives file, best first."),
+    "calibrate": ("ega.cli.calibrate_cmd", "Stereo calibration from chessboard image pairs."),
+    "objects": ("ega.cli.scene_cmd", "List the built-in simulated objects."),
+    "scene": ("ega.cli.scene_cmd", "Show or render a simulated scene (file or preset)."),
 }
 """Every subcommand: the module holds a click command of the same name (``-`` → ``_``)."""
 

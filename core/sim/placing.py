@@ -1,0 +1,76 @@
+"""Drawing object placements: side by side without overlap, packed, or in a pile."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from ega.errors import EgaError
+from ega.sim.objects import ObjectDef
+from ega.sim.scene import Placement, Workspace
+
+
+class PlacementError(EgaError, ValueError):
+    """Could not place the objects without overlap."""
+
+
+def _free(candidate: Placement, placed: Sequence[Placement], margin: float) -> bool:
+    return not any(candidate.overlaps(p, margin) for p in placed)
+
+
+def place_side_by_side(objects: Sequence[ObjectDef], workspace: Workspace,
+                       rng: np.random.Generator, existing: Sequence[Placement] = (),
+                       margin: float = 0.01, entry: str = "random", tries: int = 400
+                       ) -> list[Placement]:
+    """Upright objects at random positions and yaws in ``workspace``, none overlapping
+    (``margin`` [m] between footprints), nor overlapping ``existing``; largest first."""
+    placed = list(existing)
+    out: list[Placement | None] = [None] * len(objects)
+    order = sorted(range(len(objects)), key=lambda i: -float(np.max(objects[i].size[:2])))
+    for i in order:
+        for _ in range(tries):
+            xy = rng.uniform([workspace.x[0], workspace.y[0]], [workspace.x[1], workspace.y[1]])
+            cand = Placement(objects[i], (float(xy[0]), float(xy[1]), 0.0),
+                             (0.0, 0.0, float(rng.uniform(-math.pi, math.pi))), f"{entry}[{i}]")
+            if _free(cand, placed, margin):
+                placed.append(cand)
+                out[i] = cand
+                break
+        else:
+            raise PlacementError(f"could not place {objects[i].name!r} without overlap")
+    return [p for p in out if p is not None]
+
+
+def place_growing(objects: Sequence[ObjectDef], workspace: Workspace, rng: np.random.Generator,
+                  existing: Sequence[Placement] = (), margin: float = 0.01,
+                  entry: str = "random", max_grow: int = 4) -> tuple[list[Placement], Workspace]:
+    """As :func:`place_side_by_side`, enlarging the workspace by 15 % (at most ``max_grow``
+    times) until all fit."""
+    ws = workspace
+    for _ in range(max_grow + 1):
+        try:
+            return place_side_by_side(objects, ws, rng, existing, margin, entry), ws
+        except PlacementError:
+            cx, cy = ws.center
+            hx, hy = 0.575 * (ws.x[1] - ws.x[0]), 0.575 * (ws.y[1] - ws.y[0])
+            ws = Workspace((cx - hx, cx + hx), (cy - hy, cy + hy))
+    raise PlacementError(f"could not place {len(objects)} objects without overlap")
+
+
+def place_pile(objects: Sequence[ObjectDef], center: tuple[float, float],
+               rng: np.random.Generator, radius: float = 0.04, gap: float = 0.01,
+               entry: str = "pile") -> list[Placement]:
+    """A heap: random orientations within ``radius`` [m] of ``center``, stacked in height so
+    nothing overlaps before the drop (each starts ``gap`` [m] above the one below)."""
+    out: list[Placement] = []
+    z = 0.0
+    for i, obj in enumerate(objects):
+        rpy = tuple(float(a) for a in rng.uniform(-math.pi, math.pi, 3))
+        r, phi = radius * math.sqrt(rng.uniform()), rng.uniform(0, 2 * math.pi)
+        xy = (center[0] + r * math.cos(phi), center[1] + r * math.sin(phi))
+        p = Placement(obj, (xy[0], xy[1], z), rpy, f"{entry}[{i}]")  # type: ignore[arg-type]
+        out.append(p)
+        z = p.z_range()[1] + gap
+    return out
