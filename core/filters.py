@@ -1,0 +1,158 @@
+"""The filters of the paper's Table 1, in its order: region of interest → reachable (IK at the
+grasp and the approach pose) → tool collision-free at both poses → a collision-free path from the
+current configuration. Hypotheses are taken best first until ``max_accepted`` pass.
+
+Embodiment-agnostic: the arm comes as a :class:`~ega.kinematics.Kinematics` per hand opening
+(``kinematics_at(aperture)``, so the tool is checked opened as it will be), the region of interest
+as a box.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ega.collision import FLOOR, CollisionWorld, SurfaceBox
+from ega.geometry.oppositions import Oppositions
+from ega.kinematics import Kinematics
+from ega.planning import PlannerOptions, plan_path
+from ega.timing import StageTimer
+
+ACCEPTED, OUTSIDE_ROI, UNREACHABLE, TOOL_COLLISION, NO_PATH, NOT_EVALUATED = (
+    "accepted", "outside_roi", "unreachable", "tool_collision", "no_path", "not_evaluated")
+VERDICTS = (ACCEPTED, OUTSIDE_ROI, UNREACHABLE, TOOL_COLLISION, NO_PATH, NOT_EVALUATED)
+
+
+@dataclass(frozen=True)
+class FilterParams:
+    """Settings of the filter stage."""
+
+    max_accepted: int = 5
+    """Stop when this many hypotheses passed every filter."""
+    approach_distance: float = 0.10
+    """How far back along Z_TCP the approach pose lies [m] (the embodiment's value)."""
+    cube: float = 0.01
+    """Edge of the cubes standing for the reconstructed primitives [m]."""
+    aperture_step: float = 0.005
+    """Hand openings are rounded to this for the collision models (one model per step) [m]."""
+    planner: PlannerOptions = field(default_factory=PlannerOptions)
+
+
+@dataclass(frozen=True, eq=False)
+class FilterResult:
+    """The verdict on every hypothesis (input order) and what the accepted ones need.
+
+    Attributes:
+        verdict: (N,) one of :data:`VERDICTS`.
+        q_approach, q_grasp: (N, n) IK solutions [rad], NaN where not computed.
+        paths: accepted index → (K, n) joint path from the current to the approach configuration.
+        accepted: indices of the accepted hypotheses, best first.
+        timer: seconds per filter.
+    """
+
+    verdict: NDArray[np.str_]
+    q_approach: NDArray[np.float64]
+    q_grasp: NDArray[np.float64]
+    paths: dict[int, NDArray[np.float64]]
+    accepted: list[int]
+    timer: StageTimer
+
+    @property
+    def counts(self) -> dict[str, int]:
+        """Table 1: how many hypotheses reached each filter and how many each rejected."""
+        v = self.verdict
+        counted = {name: int(np.sum(v == name)) for name in VERDICTS}
+        return {"hypotheses": len(v), **counted}
+
+
+def approach_pose(tcp: NDArray, distance: float) -> NDArray[np.float64]:
+    """The pose ``distance`` back along Z_TCP from ``tcp`` (4×4) [m]."""
+    back = np.eye(4)
+    back[2, 3] = -distance
+    return np.asarray(tcp, float) @ back
+
+
+def in_box(points: NDArray, box: NDArray) -> NDArray[np.bool_]:
+    """(N,) points inside the axis-aligned box [[min], [max]] [m]."""
+    box = np.asarray(box, float)
+    return np.all((points >= box[0]) & (points <= box[1]), axis=1)
+
+
+class GraspFilter:
+    """Runs the four filters for one capture (the collision worlds hold its primitives).
+
+    Args:
+        kinematics_at: the arm with its hand opened to a given aperture [m].
+        workspace: region of interest [[x_min, y_min, z_min], [x_max, y_max, z_max]] [m].
+        points: (N, 3) reconstructed primitive positions [m].
+        surfaces: known surfaces (floor, table).
+        params: filter settings.
+    """
+
+    def __init__(self, kinematics_at: Callable[[float], Kinematics], workspace: ArrayLike,
+                 points: ArrayLike, surfaces: Sequence[SurfaceBox] = (FLOOR,),
+                 params: FilterParams | None = None, reference: ArrayLike | None = None) -> None:
+        self.kinematics_at = kinematics_at
+        self.workspace = np.asarray(workspace, float)
+        self.points = np.asarray(points, float).reshape(-1, 3)
+        self.surfaces = tuple(surfaces)
+        self.params = params or FilterParams()
+        self.reference = reference
+        self._worlds: dict[float, CollisionWorld] = {}
+
+    def world(self, aperture: float) -> CollisionWorld:
+        """The collision world with the hand opened to ``aperture`` (rounded, cached)."""
+        step = self.params.aperture_step
+        key = round(round(aperture / step) * step, 6)
+        if key not in self._worlds:
+            self._worlds[key] = CollisionWorld(self.kinematics_at(key), self.surfaces,
+                                               self.points, self.params.cube, self.reference)
+        return self._worlds[key]
+
+    def run(self, grasps: Oppositions, order: ArrayLike, q_current: ArrayLike) -> FilterResult:
+        """Filter ``grasps`` in ``order`` (best first) from configuration ``q_current``."""
+        timer = StageTimer()
+        n = len(grasps)
+        q_current = np.asarray(q_current, float)
+        dof = len(q_current)
+        verdict = np.full(n, NOT_EVALUATED, dtype=object)
+        q_app = np.full((n, dof), np.nan)
+        q_grasp = np.full((n, dof), np.nan)
+        paths: dict[int, NDArray] = {}
+        accepted: list[int] = []
+        with timer.stage("roi"):
+            inside = in_box(grasps.position, self.workspace)
+        for k in np.asarray(order, dtype=np.int64):
+            if len(accepted) >= self.params.max_accepted:
+                break
+            if not inside[k]:
+                verdict[k] = OUTSIDE_ROI
+                continue
+            world = self.world(float(grasps.aperture[k]))
+            kin = world.kinematics
+            T = grasps.tcp[k]
+            with timer.stage("reachable"):
+                first = kin.ik(approach_pose(T, self.params.approach_distance), seed=q_current)
+                second = kin.ik(T, seed=first.q) if first.success else first
+            if not (first.success and second.success):
+                verdict[k] = UNREACHABLE
+                continue
+            q_app[k], q_grasp[k] = first.q, second.q
+            with timer.stage("tool_collision"):
+                hit = world.tool_in_collision(first.q) or world.tool_in_collision(second.q)
+            if hit:
+                verdict[k] = TOOL_COLLISION
+                continue
+            with timer.stage("path"):
+                plan = plan_path(lambda q, w=world: not w.in_collision(q), q_current, first.q,
+                                 kin.lower, kin.upper, self.params.planner)
+            if not plan.success:
+                verdict[k] = NO_PATH
+                continue
+            verdict[k] = ACCEPTED
+            paths[int(k)] = plan.path  # type: ignore[assignment]
+            accepted.append(int(k))
+        return FilterResult(verdict.astype(str), q_app, q_grasp, paths, accepted, timer)

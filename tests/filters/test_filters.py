@@ -1,0 +1,112 @@
+"""Collision world, planner and the four filters on the RX60 (any URDF arm would do)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from ega.collision import FLOOR, CollisionWorld
+from ega.filters import (ACCEPTED, NOT_EVALUATED, OUTSIDE_ROI, TOOL_COLLISION, UNREACHABLE,
+                         FilterParams, GraspFilter, approach_pose)
+from ega.geometry.oppositions import CLOSE, Oppositions
+from ega.kinematics import Kinematics
+from ega.planning import PlannerOptions, plan_path
+from ega.plugins import get_plugin_manager
+
+
+@pytest.fixture(scope="module")
+def robot():
+    return get_plugin_manager().embodiments.get("rx60_parallel").factory()
+
+
+@pytest.fixture(scope="module")
+def kin_at(robot):
+    cache: dict[float, Kinematics] = {}
+
+    def make(d: float) -> Kinematics:
+        if d not in cache:
+            cache[d] = Kinematics(robot.urdf_path, "tcp", robot.arm_joints, robot.base_pose)
+        return cache[d]
+    return make
+
+
+def down_grasp(x: float, y: float, z: float, aperture: float = 0.03) -> np.ndarray:
+    T = np.eye(4)
+    T[:3, :3] = np.diag([1.0, -1.0, -1.0])  # Z_TCP straight down
+    T[:3, 3] = (x, y, z)
+    return T
+
+
+def grasps_of(tcps: list[np.ndarray], aperture: float = 0.03) -> Oppositions:
+    n = len(tcps)
+    return Oppositions(tcp=np.array(tcps), aperture=np.full(n, aperture),
+                       sense=np.full(n, CLOSE, np.int8), ega=np.full(n, 1, np.int8),
+                       parents=np.zeros((n, 2), np.int64), contours=np.zeros((n, 2), np.int64),
+                       normal=np.tile([0, 0, 1.0], (n, 1)), parent_distance=np.full(n, 0.02),
+                       source=np.arange(n))
+
+
+def test_base_on_the_floor_is_not_a_collision_but_the_hand_in_the_floor_is(robot, kin_at):
+    world = CollisionWorld(kin_at(0.03), [FLOOR], reference=robot.home)
+    assert not world.in_collision(robot.home)
+    kin = kin_at(0.03)
+    low = kin.ik(down_grasp(0.45, 0.0, 0.0), seed=robot.home)  # TCP at the floor: fingers in it
+    assert low.success
+    assert world.tool_in_collision(low.q) and world.in_collision(low.q)
+
+
+def test_primitive_cubes_block_the_tool(robot, kin_at):
+    kin = kin_at(0.03)
+    q = kin.ik(down_grasp(0.45, 0.0, 0.10), seed=robot.home).q
+    tcp = kin.fk(q)[:3, 3]
+    empty = CollisionWorld(kin, [FLOOR], reference=robot.home)
+    cloud = CollisionWorld(kin, [FLOOR], points=[tcp + [0, 0, 0.03]], reference=robot.home)
+    assert not empty.tool_in_collision(q) and cloud.tool_in_collision(q)
+
+
+def test_planner_finds_a_valid_path_around_a_wall(robot, kin_at):
+    kin = kin_at(0.03)
+    wall = np.array([[0.45, y, z] for y in np.linspace(-0.3, 0.3, 30)
+                     for z in np.linspace(0.0, 0.3, 14)])
+    world = CollisionWorld(kin, [FLOOR], points=wall, reference=robot.home)
+    goal = kin.ik(down_grasp(0.56, 0.0, 0.12), seed=robot.home)
+    assert goal.success and not world.in_collision(goal.q)
+    plan = plan_path(lambda q: not world.in_collision(q), robot.home, goal.q, kin.lower,
+                     kin.upper, PlannerOptions(timeout=3.0))
+    assert plan.success, plan.reason
+    np.testing.assert_allclose(plan.path[0], robot.home)
+    np.testing.assert_allclose(plan.path[-1], goal.q)
+    dense = np.concatenate([np.linspace(a, b, 10) for a, b in zip(plan.path[:-1], plan.path[1:])])
+    assert not any(world.in_collision(q) for q in dense)
+
+
+def test_filters_in_the_papers_order_and_stop_at_max_accepted(robot, kin_at):
+    tcps = [
+        down_grasp(0.45, 0.0, 0.10),      # fine
+        down_grasp(0.90, 0.0, 0.10),      # outside the workspace box
+        down_grasp(0.45, 0.05, -0.02),    # hand in the floor
+        down_grasp(0.40, -0.05, 0.08),    # fine
+        down_grasp(0.50, 0.05, 0.12),     # fine, but max_accepted = 2 stops before it
+    ]
+    grasps = grasps_of(tcps)
+    workspace = np.array([[0.3, -0.2, -0.05], [0.55, 0.2, 0.2]])
+    filt = GraspFilter(kin_at, workspace, np.zeros((0, 3)), params=FilterParams(max_accepted=2),
+                       reference=robot.home)
+    result = filt.run(grasps, np.arange(5), robot.home)
+    assert result.verdict.tolist() == [ACCEPTED, OUTSIDE_ROI, TOOL_COLLISION, ACCEPTED,
+                                       NOT_EVALUATED]
+    assert result.accepted == [0, 3]
+    assert result.counts["accepted"] == 2 and result.counts["hypotheses"] == 5
+    for k in result.accepted:
+        kin = kin_at(0.03)
+        np.testing.assert_allclose(kin.fk(result.q_grasp[k]), tcps[k], atol=1e-3)
+        np.testing.assert_allclose(kin.fk(result.q_approach[k]), approach_pose(tcps[k], 0.10),
+                                   atol=1e-3)
+        np.testing.assert_allclose(result.paths[k][-1], result.q_approach[k])
+
+
+def test_unreachable_grasp_is_counted(robot, kin_at):
+    workspace = np.array([[-2, -2, -1], [2, 2, 2]])
+    filt = GraspFilter(kin_at, workspace, np.zeros((0, 3)), reference=robot.home)
+    result = filt.run(grasps_of([down_grasp(1.5, 0.0, 0.1)]), [0], robot.home)
+    assert result.verdict.tolist() == [UNREACHABLE]
