@@ -1,0 +1,307 @@
+"""The episodic memory: every run, capture, hypothesis and attempt in one SQLite file.
+
+Durability: WAL journal, ``synchronous=NORMAL``; each capture (with its hypotheses) and each
+attempt is written in one transaction, so a run killed at any moment (``kill -9``) loses at most
+the attempt in flight, and ``--resume`` continues from what is stored. The schema is documented
+in ``docs/memory.md`` and versioned (``PRAGMA user_version``).
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import sqlite3
+import time
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ega.errors import InputError
+from ega.features import FEATURE_NAMES
+from ega.geometry.oppositions import SENSE_NAMES, Oppositions
+
+SCHEMA_VERSION = 1
+LABELS = ("successful", "unstable", "unsuccessful", "collision", "failed")
+"""Sensed attempt labels; ``failed`` = the attempt could not be carried out (no IK on the way,
+a diverging simulation): not a grasp outcome, left out of learning."""
+
+SCHEMA = """
+CREATE TABLE IF NOT EXISTS runs (
+    id INTEGER PRIMARY KEY,
+    started REAL NOT NULL,           -- unix time [s]
+    finished REAL,                   -- unix time [s], NULL while running or if killed
+    embodiment TEXT NOT NULL,
+    backend TEXT NOT NULL,
+    ranker TEXT NOT NULL,
+    scene TEXT NOT NULL,
+    seed INTEGER NOT NULL,
+    attempt_budget INTEGER NOT NULL,
+    config TEXT NOT NULL,            -- JSON: every run option
+    versions TEXT NOT NULL           -- JSON: ega and library versions
+);
+CREATE TABLE IF NOT EXISTS captures (
+    id INTEGER PRIMARY KEY,
+    run_id INTEGER NOT NULL REFERENCES runs(id),
+    seq INTEGER NOT NULL,            -- 0, 1, ... within the run
+    time REAL NOT NULL,
+    camera TEXT NOT NULL,            -- JSON: {"position": [..], "optical_axis": [..]}
+    counts TEXT NOT NULL,            -- JSON: primitives, contours, pairs, similar pairs, ...
+    filter_counts TEXT NOT NULL,     -- JSON: the paper's Table 1 for this capture
+    timings TEXT NOT NULL,           -- JSON: stage -> seconds
+    primitives TEXT                  -- JSON: the ega.primitives/1 document (features recompute)
+);
+CREATE TABLE IF NOT EXISTS hypotheses (
+    id INTEGER PRIMARY KEY,
+    capture_id INTEGER NOT NULL REFERENCES captures(id),
+    rank INTEGER NOT NULL,           -- 0 = best by the run's ranker
+    ega INTEGER NOT NULL,
+    tcp TEXT NOT NULL,               -- JSON: row-major 4x4 T_world_tcp [m]
+    aperture REAL NOT NULL,          -- [m]
+    sense TEXT NOT NULL,             -- close | open
+    parent_i INTEGER NOT NULL, parent_j INTEGER NOT NULL,
+    contour_i INTEGER NOT NULL, contour_j INTEGER NOT NULL,
+    score REAL NOT NULL,
+    height REAL, normal_angle REAL, parent_distance REAL, camera_distance REAL,
+    camera_angle REAL,               -- F1..F5 [m, rad, m, m, rad]
+    verdict TEXT NOT NULL            -- accepted | outside_roi | unreachable | tool_collision |
+                                     -- no_path | not_evaluated
+);
+CREATE TABLE IF NOT EXISTS attempts (
+    id INTEGER PRIMARY KEY,
+    run_id INTEGER NOT NULL REFERENCES runs(id),
+    seq INTEGER NOT NULL,            -- 0, 1, ... within the run
+    hypothesis_id INTEGER NOT NULL REFERENCES hypotheses(id),
+    label TEXT NOT NULL,             -- sensed: successful | unstable | unsuccessful | collision |
+                                     -- failed
+    reason TEXT NOT NULL,
+    truth_lifted INTEGER,            -- ground truth: an object left the surface and was held
+    truth_object TEXT,               -- ground truth: the object that moved most, if any
+    truth TEXT NOT NULL,             -- JSON: all ground truth recorded
+    sensing TEXT NOT NULL,           -- JSON: apertures, F/T residuals
+    timings TEXT NOT NULL,           -- JSON: phase -> seconds
+    time REAL NOT NULL
+);
+CREATE INDEX IF NOT EXISTS hypotheses_capture ON hypotheses(capture_id);
+CREATE INDEX IF NOT EXISTS attempts_run ON attempts(run_id);
+"""
+
+
+def _dumps(value: Any) -> str:
+    return json.dumps(value, allow_nan=True, default=_plain)
+
+
+def _plain(value: Any) -> Any:
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    raise TypeError(f"not JSON serialisable: {type(value).__name__}")
+
+
+def _num(x: float) -> float | None:
+    return None if not np.isfinite(x) else float(x)
+
+
+@dataclass(frozen=True)
+class RunInfo:
+    """One stored run and how far it got."""
+
+    id: int
+    embodiment: str
+    backend: str
+    ranker: str
+    scene: str
+    seed: int
+    attempt_budget: int
+    attempts: int
+    captures: int
+    finished: bool
+    config: dict[str, Any]
+
+
+class EpisodicMemory:
+    """An episodic-memory file (created on first use).
+
+    Args:
+        path: the SQLite file.
+    """
+
+    def __init__(self, path: str | Path) -> None:
+        self.path = Path(path)
+        try:
+            self.db = sqlite3.connect(self.path, isolation_level=None)  # explicit transactions
+            self.db.execute("PRAGMA journal_mode=WAL")
+            self.db.execute("PRAGMA synchronous=NORMAL")
+            self.db.execute("PRAGMA foreign_keys=ON")
+            version = self.db.execute("PRAGMA user_version").fetchone()[0]
+        except sqlite3.DatabaseError as exc:
+            raise InputError(str(path), "file", f"is not an ega memory (SQLite: {exc})") from None
+        if version not in (0, SCHEMA_VERSION):
+            raise InputError(str(path), "user_version",
+                             f"schema {version}; this ega reads schema {SCHEMA_VERSION}")
+        if version == 0:  # executescript commits on its own: a script of idempotent CREATEs
+            self.db.executescript(SCHEMA + f"PRAGMA user_version={SCHEMA_VERSION};")
+
+    def close(self) -> None:
+        """Close the file."""
+        self.db.close()
+
+    def __enter__(self) -> EpisodicMemory:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    @contextmanager
+    def transaction(self) -> Iterator[sqlite3.Connection]:
+        """One atomic write: everything inside lands, or nothing."""
+        self.db.execute("BEGIN IMMEDIATE")
+        try:
+            yield self.db
+        except BaseException:
+            self.db.execute("ROLLBACK")
+            raise
+        self.db.execute("COMMIT")
+
+    # --- writing ----------------------------------------------------------------------------
+
+    def start_run(self, *, embodiment: str, backend: str, ranker: str, scene: str, seed: int,
+                  attempt_budget: int, config: dict[str, Any],
+                  versions: dict[str, str]) -> int:
+        """Record a new run; returns its id."""
+        with self.transaction() as db:
+            cur = db.execute(
+                "INSERT INTO runs (started, embodiment, backend, ranker, scene, seed, "
+                "attempt_budget, config, versions) VALUES (?,?,?,?,?,?,?,?,?)",
+                (time.time(), embodiment, backend, ranker, scene, seed, attempt_budget,
+                 _dumps(config), _dumps(versions)))
+            return int(cur.lastrowid or 0)
+
+    def finish_run(self, run_id: int) -> None:
+        """Mark a run as finished."""
+        with self.transaction() as db:
+            db.execute("UPDATE runs SET finished=? WHERE id=?", (time.time(), run_id))
+
+    def add_capture(self, run_id: int, *, camera: dict[str, Any], counts: dict[str, int],
+                    filter_counts: dict[str, int], timings: dict[str, float],
+                    grasps: Oppositions, scores: NDArray, features: NDArray,
+                    verdicts: Sequence[str], primitives: dict[str, Any] | None = None
+                    ) -> tuple[int, list[int]]:
+        """Store a capture and its ranked hypotheses (``grasps`` best first) in one
+        transaction; returns the capture id and the hypothesis ids in the same order."""
+        with self.transaction() as db:
+            seq = db.execute("SELECT COUNT(*) FROM captures WHERE run_id=?",
+                             (run_id,)).fetchone()[0]
+            cur = db.execute(
+                "INSERT INTO captures (run_id, seq, time, camera, counts, filter_counts, "
+                "timings, primitives) VALUES (?,?,?,?,?,?,?,?)",
+                (run_id, seq, time.time(), _dumps(camera), _dumps(counts),
+                 _dumps(filter_counts), _dumps(timings),
+                 None if primitives is None else _dumps(primitives)))
+            capture_id = int(cur.lastrowid or 0)
+            rows = [
+                (capture_id, k, int(grasps.ega[k]), _dumps(np.round(grasps.tcp[k], 9)),
+                 float(grasps.aperture[k]), SENSE_NAMES[int(grasps.sense[k])],
+                 int(grasps.parents[k, 0]), int(grasps.parents[k, 1]),
+                 int(grasps.contours[k, 0]), int(grasps.contours[k, 1]), float(scores[k]),
+                 *(_num(v) for v in features[k]), str(verdicts[k]))
+                for k in range(len(grasps))
+            ]
+            insert = (
+                "INSERT INTO hypotheses (capture_id, rank, ega, tcp, aperture, sense, parent_i, "
+                "parent_j, contour_i, contour_j, score, height, normal_angle, parent_distance, "
+                "camera_distance, camera_angle, verdict) "
+                "VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)")
+            ids = [int(db.execute(insert, row).lastrowid or 0) for row in rows]
+        return capture_id, ids
+
+    def record_attempt(self, run_id: int, hypothesis_id: int, *, label: str, reason: str,
+                       truth: dict[str, Any], sensing: dict[str, Any],
+                       timings: dict[str, float]) -> int:
+        """Store one attempt (one transaction); returns its sequence number in the run."""
+        if label not in LABELS:
+            raise ValueError(f"unknown label {label!r}; valid: {', '.join(LABELS)}")
+        with self.transaction() as db:
+            seq = db.execute("SELECT COUNT(*) FROM attempts WHERE run_id=?",
+                             (run_id,)).fetchone()[0]
+            lifted = truth.get("lifted")
+            db.execute(
+                "INSERT INTO attempts (run_id, seq, hypothesis_id, label, reason, truth_lifted, "
+                "truth_object, truth, sensing, timings, time) VALUES (?,?,?,?,?,?,?,?,?,?,?)",
+                (run_id, seq, hypothesis_id, label, reason,
+                 None if lifted is None else int(bool(lifted)), truth.get("object"),
+                 _dumps(truth), _dumps(sensing), _dumps(timings), time.time()))
+        return int(seq)
+
+    # --- reading ----------------------------------------------------------------------------
+
+    def runs(self) -> list[RunInfo]:
+        """Every stored run, oldest first."""
+        out = []
+        for row in self.db.execute(
+                "SELECT id, embodiment, backend, ranker, scene, seed, attempt_budget, finished, "
+                "config, (SELECT COUNT(*) FROM attempts a WHERE a.run_id=r.id), "
+                "(SELECT COUNT(*) FROM captures c WHERE c.run_id=r.id) FROM runs r ORDER BY id"):
+            out.append(RunInfo(id=row[0], embodiment=row[1], backend=row[2], ranker=row[3],
+                               scene=row[4], seed=row[5], attempt_budget=row[6],
+                               finished=row[7] is not None, config=json.loads(row[8]),
+                               attempts=row[9], captures=row[10]))
+        return out
+
+    def attempts(self, run_id: int | None = None) -> list[dict[str, Any]]:
+        """Attempts joined with their hypothesis (EGA type, features), in order."""
+        query = (
+            "SELECT a.run_id, a.seq, a.label, a.reason, a.truth_lifted, a.truth_object, h.ega, "
+            "h.score, h.height, h.normal_angle, h.parent_distance, h.camera_distance, "
+            "h.camera_angle, h.tcp, h.aperture FROM attempts a JOIN hypotheses h "
+            "ON h.id = a.hypothesis_id")
+        args: tuple = ()
+        if run_id is not None:
+            query += " WHERE a.run_id = ?"
+            args = (run_id,)
+        keys = ("run_id", "seq", "label", "reason", "truth_lifted", "truth_object", "ega",
+                "score", *FEATURE_NAMES, "tcp", "aperture")
+        return [dict(zip(keys, row)) for row in self.db.execute(query + " ORDER BY a.id", args)]
+
+    def stats(self) -> dict[str, Any]:
+        """Counts per run: attempts by sensed label, by EGA type, and against ground truth."""
+        runs = []
+        for run in self.runs():
+            rows = self.attempts(run.id)
+            by_label = {label: sum(r["label"] == label for r in rows) for label in LABELS}
+            by_ega = {}
+            for ega in sorted({r["ega"] for r in rows}):
+                sub = [r for r in rows if r["ega"] == ega]
+                by_ega[str(ega)] = {label: sum(r["label"] == label for r in sub)
+                                    for label in LABELS}
+            truth = {label: {"lifted": sum(r["label"] == label and r["truth_lifted"] == 1
+                                           for r in rows),
+                             "not_lifted": sum(r["label"] == label and r["truth_lifted"] == 0
+                                               for r in rows)}
+                     for label in LABELS}
+            runs.append({"id": run.id, "embodiment": run.embodiment, "backend": run.backend,
+                         "ranker": run.ranker, "scene": run.scene, "seed": run.seed,
+                         "attempts": run.attempts, "budget": run.attempt_budget,
+                         "captures": run.captures, "finished": run.finished,
+                         "labels": by_label, "by_ega": by_ega, "truth": truth})
+        return {"format": "ega.memory-stats/1", "file": str(self.path), "runs": runs}
+
+    def export_csv(self, directory: str | Path) -> list[Path]:
+        """Write every table as ``<table>.csv`` into ``directory``; returns the files."""
+        out_dir = Path(directory)
+        out_dir.mkdir(parents=True, exist_ok=True)
+        written = []
+        for table in ("runs", "captures", "hypotheses", "attempts"):
+            cur = self.db.execute(f"SELECT * FROM {table} ORDER BY id")  # noqa: S608
+            path = out_dir / f"{table}.csv"
+            with path.open("w", newline="", encoding="utf-8") as fh:
+                writer = csv.writer(fh)
+                writer.writerow([d[0] for d in cur.description])
+                writer.writerows(cur)
+            written.append(path)
+        return written
