@@ -21,6 +21,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "backends": ("ega.cli.plugins_cmd", "List the registered vision backends."),
     "rankers": ("ega.cli.plugins_cmd", "List the registered grasp rankers."),
     "hypotheses": ("ega.cli.hypotheses_cmd", "Grasp hypotheses of a primitives file, best first."),
+    "learn": ("ega.cli.learn_cmd", "Train the grasp ranker on an episodic memory; evaluate it."),
     "memory": ("ega.cli.memory_cmd", "Inspect an episodic-memory file (stats, CSV export)."),
     "calibrate": ("ega.cli.calibrate_cmd", "Stereo calibration from chessboard image pairs."),
     "objects": ("ega.cli.scene_cmd", "List the built-in simulated objects."),

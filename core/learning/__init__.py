@@ -1,0 +1,1 @@
+"""Learning from the episodic memory (paper §7): an RBF network that ranks grasps."""
