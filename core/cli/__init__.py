@@ -24,6 +24,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "learn": ("ega.cli.learn_cmd", "Train the grasp ranker on an episodic memory; evaluate it."),
     "memory": ("ega.cli.memory_cmd", "Inspect an episodic-memory file (stats, CSV export)."),
     "calibrate": ("ega.cli.calibrate_cmd", "Stereo calibration from chessboard image pairs."),
+    "perceive": ("ega.cli.perceive_cmd", "3D edge primitives of a scene, to a primitives file."),
     "objects": ("ega.cli.scene_cmd", "List the built-in simulated objects."),
     "scene": ("ega.cli.scene_cmd", "Show or render a simulated scene (file or preset)."),
 }

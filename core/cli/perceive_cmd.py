@@ -1,0 +1,132 @@
+"""``ega perceive``: 3D edge primitives of a scene, written as an ``ega.primitives/1`` file.
+
+Today the input is a simulated scene (``--scene``); real images (``--left/--right/--calib``)
+plug in beside it: :func:`_capture` is the one place that decides where the capture comes from.
+"""
+
+from __future__ import annotations
+
+import inspect
+from typing import Any
+
+import click
+
+
+def _options(values: tuple[str, ...]) -> dict[str, str]:
+    out = {}
+    for item in values:
+        key, eq, value = item.partition("=")
+        if not eq or not key.strip():
+            raise click.BadParameter(f"expected KEY=VALUE, got {item!r}", param_hint="--option")
+        out[key.strip()] = value.strip()
+    return out
+
+
+def _capture(scene: str | None, seed: int, timer: Any) -> tuple[Any, str]:
+    """The capture to perceive and a one-line description of where it came from."""
+    if scene is None:
+        raise click.UsageError("give the input: --scene SPEC (a simulated scene: a TOML file or "
+                               "a preset such as default, single:box_large, clutter:10)")
+    from ega.sim import build_world, load_scene
+
+    with timer.stage("scene"):
+        world = build_world(load_scene(scene, seed=seed))
+    with timer.stage("capture"):
+        capture = world.capture()
+    return capture, f"scene {scene!r} (seed {seed}): {len(world.objects)} objects"
+
+
+def _image_backend(scene: str | None, images: tuple[str | None, ...], name: str) -> str:
+    """Check the real-image options; the backend defaults to ``stereo`` for them."""
+    if scene is not None:
+        raise click.UsageError("give either --scene or --left/--right/--calib, not both")
+    missing = [opt for opt, v in zip(("--left", "--right", "--calib"), images, strict=True)
+               if v is None]
+    if missing:
+        raise click.UsageError(f"real images need --left, --right and --calib; missing "
+                               f"{', '.join(missing)}")
+    ctx = click.get_current_context()
+    if ctx.get_parameter_source("backend_name") == click.core.ParameterSource.DEFAULT:
+        return "stereo"
+    return name
+
+
+def _image_capture(left: str | None, right: str | None, calib: str | None,
+                   timer: Any) -> tuple[Any, str]:
+    """The capture of a real image pair and where it came from."""
+    from ega.io.images import read_stereo_capture
+
+    assert left is not None and right is not None and calib is not None
+    with timer.stage("read images"):
+        capture = read_stereo_capture(left, right, calib)
+    cam = capture.calibration.left
+    return capture, (f"images {left} + {right} ({cam.width}x{cam.height}), calibration {calib} "
+                     f"(baseline {capture.calibration.baseline:.4f} m)")
+
+
+def _backend(name: str, options: dict[str, str], seed: int) -> Any:
+    from ega.plugins import get_plugin_manager
+
+    backend = get_plugin_manager().vision_backends.get(name).factory()
+    if options:
+        if not hasattr(backend, "with_options"):
+            raise click.BadParameter(f"backend {name!r} takes no options", param_hint="--option")
+        backend = backend.with_options(options)
+    if hasattr(backend, "with_seed") and "noise.seed" not in options:
+        backend = backend.with_seed(seed)
+    return backend
+
+
+@click.command()
+@click.option("--scene", help="Simulated scene: a TOML file or a preset (default, "
+              "single:<object>, clutter:<n>, ...).")
+@click.option("--left", "left_image", type=click.Path(dir_okay=False),
+              help="Real left image (with --right and --calib; backend stereo).")
+@click.option("--right", "right_image", type=click.Path(dir_okay=False),
+              help="Real right image, the same size as --left.")
+@click.option("--calib", type=click.Path(),
+              help="OpenCV stereo calibration: stereo.yml (from `ega calibrate`), or "
+                   "intrinsics.yml with extrinsics.yml beside it (OpenCV's stereo_calib).")
+@click.option("--backend", "backend_name", default="oracle", show_default=True,
+              help="Vision backend (see `ega backends`; stereo for --left/--right).")
+@click.option("--out", required=True, type=click.Path(dir_okay=False),
+              help="Primitives file to write (ega.primitives/1 JSON).")
+@click.option("--seed", type=int, default=0, show_default=True,
+              help="Seed of the scene and of the backend's noise.")
+@click.option("-o", "--option", "options", multiple=True, metavar="KEY=VALUE",
+              help="Backend parameter, repeatable (oracle: spacing=0.004, noise=on, "
+                   "noise.depth_sigma=0.003, color_source=model; see docs/oracle.md).")
+def perceive(scene: str | None, left_image: str | None, right_image: str | None,
+             calib: str | None, backend_name: str, out: str, seed: int,
+             options: tuple[str, ...]) -> None:
+    """Perceive a scene with a vision backend and write its 3D primitives to --out."""
+    from ega.cli.base import warn_broken_plugins
+    from ega.io.primitives_file import write_primitives
+    from ega.timing import StageTimer
+
+    timer = StageTimer()
+    images = (left_image, right_image, calib)
+    if any(x is not None for x in images):
+        backend_name = _image_backend(scene, images, backend_name)
+    backend = _backend(backend_name, _options(options), seed)
+    warn_broken_plugins()
+    if any(x is not None for x in images):
+        capture, source = _image_capture(left_image, right_image, calib, timer)
+    else:
+        capture, source = _capture(scene, seed, timer)
+    with timer.stage("perceive"):
+        if "timer" in inspect.signature(backend.perceive).parameters:
+            inner = StageTimer()
+            prims = backend.perceive(capture, timer=inner)
+        else:
+            inner = None
+            prims = backend.perceive(capture)
+    with timer.stage("write"):
+        write_primitives(out, prims)
+    click.echo(source)
+    click.echo(f"backend {backend_name}: {len(prims)} primitives in {prims.contour_count} "
+               f"contours -> {out}")
+    stages = ", ".join(f"{k} {v:.3f}" for k, v in timer.seconds.items())
+    click.echo(f"time [s]: {stages}; total {timer.total:.3f}")
+    if inner is not None and inner.seconds:
+        click.echo("  perceive [s]: " + ", ".join(f"{k} {v:.3f}" for k, v in inner.seconds.items()))
