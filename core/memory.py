@@ -26,8 +26,8 @@ from ega.features import FEATURE_NAMES
 from ega.geometry.oppositions import SENSE_NAMES, Oppositions
 
 SCHEMA_VERSION = 1
-LABELS = ("successful", "unstable", "unsuccessful", "collision", "failed")
-"""Sensed attempt labels; ``failed`` = the attempt could not be carried out (no IK on the way,
+LABELS = ("successful", "unstable", "unsuccessful", "collision", "aborted")
+"""Sensed attempt labels; ``aborted`` = the attempt could not be carried out (no IK on the way,
 a diverging simulation): not a grasp outcome, left out of learning."""
 
 SCHEMA = """
@@ -77,14 +77,15 @@ CREATE TABLE IF NOT EXISTS attempts (
     seq INTEGER NOT NULL,            -- 0, 1, ... within the run
     hypothesis_id INTEGER NOT NULL REFERENCES hypotheses(id),
     label TEXT NOT NULL,             -- sensed: successful | unstable | unsuccessful | collision |
-                                     -- failed
+                                     -- aborted
     reason TEXT NOT NULL,
     truth_lifted INTEGER,            -- ground truth: an object left the surface and was held
     truth_object TEXT,               -- ground truth: the object that moved most, if any
     truth TEXT NOT NULL,             -- JSON: all ground truth recorded
     sensing TEXT NOT NULL,           -- JSON: apertures, F/T residuals
     timings TEXT NOT NULL,           -- JSON: phase -> seconds
-    time REAL NOT NULL
+    time REAL NOT NULL,
+    world_state BLOB                 -- simulator state after the attempt (float64), for --resume
 );
 CREATE INDEX IF NOT EXISTS hypotheses_capture ON hypotheses(capture_id);
 CREATE INDEX IF NOT EXISTS attempts_run ON attempts(run_id);
@@ -222,8 +223,9 @@ class EpisodicMemory:
 
     def record_attempt(self, run_id: int, hypothesis_id: int, *, label: str, reason: str,
                        truth: dict[str, Any], sensing: dict[str, Any],
-                       timings: dict[str, float]) -> int:
-        """Store one attempt (one transaction); returns its sequence number in the run."""
+                       timings: dict[str, float], world_state: NDArray | None = None) -> int:
+        """Store one attempt (one transaction); returns its sequence number in the run.
+        ``world_state``: the simulator's full state after the attempt (for ``--resume``)."""
         if label not in LABELS:
             raise ValueError(f"unknown label {label!r}; valid: {', '.join(LABELS)}")
         with self.transaction() as db:
@@ -232,10 +234,12 @@ class EpisodicMemory:
             lifted = truth.get("lifted")
             db.execute(
                 "INSERT INTO attempts (run_id, seq, hypothesis_id, label, reason, truth_lifted, "
-                "truth_object, truth, sensing, timings, time) VALUES (?,?,?,?,?,?,?,?,?,?,?)",
+                "truth_object, truth, sensing, timings, time, world_state) "
+                "VALUES (?,?,?,?,?,?,?,?,?,?,?,?)",
                 (run_id, seq, hypothesis_id, label, reason,
                  None if lifted is None else int(bool(lifted)), truth.get("object"),
-                 _dumps(truth), _dumps(sensing), _dumps(timings), time.time()))
+                 _dumps(truth), _dumps(sensing), _dumps(timings), time.time(),
+                 None if world_state is None else np.asarray(world_state, "<f8").tobytes()))
         return int(seq)
 
     # --- reading ----------------------------------------------------------------------------
@@ -267,6 +271,16 @@ class EpisodicMemory:
         keys = ("run_id", "seq", "label", "reason", "truth_lifted", "truth_object", "ega",
                 "score", *FEATURE_NAMES, "tcp", "aperture")
         return [dict(zip(keys, row)) for row in self.db.execute(query + " ORDER BY a.id", args)]
+
+    def last_world_state(self, run_id: int) -> NDArray[np.float64] | None:
+        """The simulator state stored with the run's last attempt, or None."""
+        row = self.db.execute("SELECT world_state FROM attempts WHERE run_id=? ORDER BY seq DESC "
+                              "LIMIT 1", (run_id,)).fetchone()
+        return None if row is None or row[0] is None else np.frombuffer(row[0], "<f8").copy()
+
+    def tried(self, run_id: int) -> list[dict[str, Any]]:
+        """The run's attempts with their hypothesis' TCP (to avoid repeating a failed grasp)."""
+        return [{**r, "tcp": np.array(json.loads(r["tcp"]))} for r in self.attempts(run_id)]
 
     def stats(self) -> dict[str, Any]:
         """Counts per run: attempts by sensed label, by EGA type, and against ground truth."""

@@ -33,3 +33,10 @@ def test_every_parameter_is_documented():
         for f in fields(cls):
             pattern = rf"{f.name}: [^\n]+\n\s+\"\"\"[^\"]+"
             assert re.search(pattern, source), f"{cls.__name__}.{f.name} has no docstring"
+
+
+def test_memory_schema_doc_is_current():
+    from ega.memory import SCHEMA
+
+    assert SCHEMA.strip() in (DOCS / "memory.md").read_text(), (
+        "docs/memory.md shows an old schema; paste ega.memory.SCHEMA into it")

@@ -16,7 +16,7 @@ from ega.features import FEATURE_NAMES
 from ega.learning.rbf import RBFNetwork, RBFParams, train
 
 EVALUATED = ("successful", "unstable", "unsuccessful", "collision")
-"""Labels of attempts that were carried out (``failed`` ones were not, and are ignored)."""
+"""Labels of attempts that were carried out (``aborted`` ones were not, and are ignored)."""
 
 
 @dataclass(frozen=True, eq=False)
