@@ -1,0 +1,71 @@
+"""``ega calibrate`` on synthetic chessboard pairs rendered with known K, R, T."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from ega.calibration import calibrate_stereo
+from ega.cli import cli
+from ega.io.stereo_calibration import read_stereo_calibration
+
+from . import boards
+
+
+@pytest.fixture(scope="module")
+def board_folder(tmp_path_factory) -> Path:
+    folder = tmp_path_factory.mktemp("boards")
+    boards.write_board_pairs(folder, n=10, out_of_view=True)
+    return folder
+
+
+def test_calibration_recovers_the_rig(board_folder: Path) -> None:
+    left = sorted(str(p) for p in board_folder.glob("left_*.png"))
+    right = sorted(str(p) for p in board_folder.glob("right_*.png"))
+    result = calibrate_stereo(left, right, (boards.COLS, boards.ROWS), boards.SQUARE)
+    true_baseline = float(np.linalg.norm(boards.T_LR))
+    assert result.baseline == pytest.approx(true_baseline, rel=0.01)
+    assert max(result.rms_left, result.rms_right, result.rms_stereo) < 0.5
+    assert len(result.pairs_used) == 10
+    assert [r[0] for r in result.pairs_rejected] == [left[-1]]
+    calib = result.calibration
+    assert np.allclose(calib.left.K[[0, 1], [0, 1]], boards.K_LEFT[[0, 1], [0, 1]], rtol=0.01)
+    assert np.allclose(calib.R, boards.R_LR, atol=2e-3)
+
+
+def test_calibrate_cli(board_folder: Path, tmp_path: Path) -> None:
+    out = tmp_path / "stereo.yml"
+    args = ["calibrate", "--left", str(board_folder / "left_*.png"), "--right",
+            str(board_folder / "right_*.png"), "--board", "9x6", "--square", "0.03",
+            "--out", str(out)]
+    runner = CliRunner()
+    res = runner.invoke(cli, args)
+    assert res.exit_code == 0, res.output
+    assert "left_10.png" in res.output and "not found" in res.output
+    assert "baseline: 0.120" in res.output and "stereo" in res.output
+    res = runner.invoke(cli, [*args, "--json"])
+    data = json.loads(res.output)
+    assert set(data) == {"rms", "baseline", "pairs_used", "pairs_rejected"}
+    assert data["pairs_used"] == 10 and len(data["pairs_rejected"]) == 1
+    assert data["rms"]["stereo"] < 0.5
+    assert data["baseline"] == pytest.approx(np.linalg.norm(boards.T_LR), rel=0.01)
+    calib = read_stereo_calibration(out)
+    assert calib.baseline == pytest.approx(data["baseline"])
+
+
+def test_calibrate_cli_errors(board_folder: Path, tmp_path: Path) -> None:
+    runner = CliRunner()
+    base = ["calibrate", "--left", str(board_folder / "left_*.png"), "--right",
+            str(board_folder / "right_*.png"), "--square", "0.03", "--out",
+            str(tmp_path / "s.yml")]
+    res = runner.invoke(cli, [*base, "--board", "nine"])
+    assert res.exit_code == 2 and "COLSxROWS" in res.output
+    res = runner.invoke(cli, [*base, "--board", "7x7"])  # no such board in the images
+    assert res.exit_code == 2 and "at least 3 pairs" in res.output
+    res = runner.invoke(cli, ["calibrate", "--left", str(tmp_path / "none*.png"), "--right",
+                              "x", "--board", "9x6", "--square", "0.03", "--out", "o.yml"])
+    assert res.exit_code == 2 and "no file matches" in res.output

@@ -1,0 +1,198 @@
+"""Every parameter of the stereo front end, named and documented, with the notes' defaults.
+
+Defaults follow ``notes/vision-frontend.md`` §13 (marked there [P] unless stated). Lengths in the
+image are in pixels, angles in radians, depths in metres. All dataclasses are frozen; derive a
+variant with :func:`dataclasses.replace`.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field, fields, replace
+from typing import Any
+
+from ega.errors import InputError
+
+
+@dataclass(frozen=True)
+class FilterParams:
+    """The monogenic filter: a log-Gabor radial band-pass and its Riesz transform (notes §2)."""
+
+    wavelength: float = 8.0
+    """λ₀, centre wavelength of the log-Gabor band-pass [px] (f₀ = 1/λ₀ cycles/px)."""
+    sigma_onf: float = 0.55
+    """σ_onf, ratio of the log-Gabor's width to its centre frequency (0.55 ≈ 2 octaves)."""
+    n_scales: int = 1
+    """Number of scales; with more than one the even and odd responses of scales
+    λ₀·mult^k are summed (as Kovesi's ``phasecongmono``)."""
+    scale_mult: float = 2.0
+    """Wavelength ratio between successive scales."""
+    pad: int = 16
+    """Mirror padding on each side before the FFT, against wrap-around artefacts [px]."""
+
+
+@dataclass(frozen=True)
+class IDimParams:
+    """Intrinsic dimensionality and edge candidates (notes §3)."""
+
+    window_sigma: float | None = None
+    """σ_w of the Gaussian window of the orientation variance [px]; None → λ₀/2."""
+    magnitude_percentile: float = 95.0
+    """x = A / (A + A_ref) with A_ref = ``magnitude_scale`` × this percentile of A [%]."""
+    magnitude_scale: float = 0.5
+    """Multiplier of the percentile in A_ref (the notes give 1.0; 0.5 keeps edges of medium
+    contrast in scenes where a few strong edges dominate the statistic)."""
+    magnitude_floor: float = 2.0
+    """Lower bound of A_ref in grey levels of the 0–255 luminance, so that a nearly empty image
+    does not turn its noise into edges."""
+    noise_k: float = 3.0
+    """Noise threshold T = μ + k·σ of a Rayleigh noise model fitted to the median amplitude
+    (Kovesi), subtracted before normalising: x = (A − T)⁺ / ((A − T)⁺ + A_ref). 0 disables."""
+    i1d_threshold: float = 0.3
+    """τ₁: a candidate needs c_i1D ≥ τ₁ and c_i1D ≥ max(c_i0D, c_i2D)."""
+
+
+@dataclass(frozen=True)
+class ExtractParams:
+    """Sparse 2D primitives: winner-take-all, sub-pixel position and colours (notes §4, §5)."""
+
+    spacing: float = 5.0
+    """s, the primitive spacing [px]; the WTA accepts no two primitives closer than 0.8 s."""
+    wta_radius_factor: float = 0.8
+    """r_min = this × s [px]."""
+    color_inner: float = 1.5
+    """d₀, side colours are sampled from this distance off the edge [px] ..."""
+    color_outer: float | None = None
+    """d₁, ... to this distance [px]; None → s/2 + 1 (3.5 px for s = 5)."""
+    middle_halfwidth: float = 0.75
+    """Half width of the middle colour strip [px]."""
+    color_samples: int = 3
+    """Samples per axis (normal and tangent) in each colour area."""
+    border: int = 6
+    """Primitives closer than this to the image border are dropped [px]."""
+    max_subpixel_shift: float = 0.75
+    """Parabolic sub-pixel shifts along the normal are clipped to this [px]."""
+
+
+@dataclass(frozen=True)
+class MatchParams:
+    """Stereo correspondence along the (rectified, horizontal) epipolar lines (notes §7)."""
+
+    row_window: float = 5.0
+    """|v_R − v_L| ≤ this [px]: the right primitive's line is intersected with row v_L, so a
+    match shifted along a slanted edge (aperture problem) is still found."""
+    min_epipolar_angle: float = math.radians(12.0)
+    """α_epi: left primitives whose tangent is closer than this to the rows are not matched."""
+    z_range: tuple[float, float] = (0.2, 5.0)
+    """Depth range [m] of the workspace; sets the disparity range d = f·B/Z."""
+    sigma_theta: float = math.radians(15.0)
+    """σ_θ of the orientation similarity s_θ = exp(−Δθ²/(2σ_θ²)) [rad]."""
+    weights: tuple[float, float, float] = (1 / 3, 1 / 3, 1 / 3)
+    """Weights (w_θ, w_ω, w_c) of orientation, phase and colour similarity."""
+    min_similarity: float = 0.7
+    """τ_S: a match needs S ≥ this."""
+    uniqueness_ratio: float = 0.9
+    """The best competitor at a different disparity must score S₂ ≤ ratio × S₁."""
+    uniqueness_gap: float = 2.0
+    """Candidates within this many px of the best disparity are the same edge, not rivals."""
+    lr_tolerance: float = 1.5
+    """Left–right check: the right primitive's own best left match must lie within this many
+    px of the pair's disparity [px]."""
+
+
+@dataclass(frozen=True)
+class ReconParams:
+    """3D primitives by plane intersection, with first-order uncertainty (notes §8)."""
+
+    min_plane_angle: float = math.radians(0.5)
+    """Reject when the back-projected planes meet at less than this angle [rad]. The notes
+    propose 5°, but the planes of an edge at image angle α from the rows meet at only about
+    (B/Z)·sin α — under 7° even for a vertical edge at 1 m with B = 0.12 m — so 5° would
+    discard most of the scene; ill-conditioned edges are removed by ``min_epipolar_angle``."""
+    sigma_perpendicular: float = 0.4
+    """σ_x⊥ of a 2D primitive's position across the edge [px] (input of the covariance)."""
+    sigma_theta: float = math.radians(3.0)
+    """σ_θ of a 2D primitive's orientation [rad] (input of the covariance)."""
+
+
+@dataclass(frozen=True)
+class GroupParams:
+    """Contours by good continuation in 2D, checked in 3D (notes §9)."""
+
+    max_distance_factor: float = 2.5
+    """Link candidates lie within this × s in the left image [px / s]."""
+    proximity_factor: float = 2.5
+    """g_p = exp(−(d/(this × s))²). The notes propose 1.5, but with τ_g = 0.5 that cuts every
+    link longer than 1.25 s and breaks contours at the ordinary WTA gaps of 6–8 px; with 2.5 a
+    collinear, similar neighbour links up to about 2 s."""
+    sigma_alpha: float = math.radians(20.0)
+    """σ_α of collinearity and co-circularity [rad]."""
+    position_tolerance: float = 1.0
+    """Chord angles a_i, a_j are shrunk towards 0 by atan(tol / d), allowing for the sub-pixel
+    position noise of each primitive (about ±0.5 px on aliased edges) [px]."""
+    min_affinity: float = 0.5
+    """τ_g: link when the affinity G·M ≥ τ_g (and the link is the mutual best on each side)."""
+    min_length: int = 3
+    """Contours shorter than this many primitives are dropped (their primitives are kept)."""
+    max_3d_distance_factor: float = 3.0
+    """3D check: ‖X_j − X_i‖ ≤ this × d_2D × Z / f."""
+    max_3d_angle: float = math.radians(30.0)
+    """3D check: angle(Θ_i, Θ_j) ≤ max(this, ``angle_sigmas`` × σ) [rad], σ the combined
+    first-order orientation uncertainty of the two primitives."""
+    angle_sigmas: float = 3.0
+    """See ``max_3d_angle``."""
+    max_turn: float = math.radians(45.0)
+    """Contours are split where successive 2D tangents turn by more than this [rad]."""
+    refine_window: int = 4
+    """Θ of a primitive in a contour is re-estimated from its ±this many contour neighbours'
+    positions (the plane intersection alone amplifies a 2D orientation error by about
+    1 / (angle between the planes), ≈ 10× for this rig at 1 m); 0 keeps the plane
+    intersection's Θ."""
+
+
+@dataclass(frozen=True)
+class StereoParams:
+    """All parameters of the ``stereo`` backend."""
+
+    filter: FilterParams = field(default_factory=FilterParams)
+    idim: IDimParams = field(default_factory=IDimParams)
+    extract: ExtractParams = field(default_factory=ExtractParams)
+    match: MatchParams = field(default_factory=MatchParams)
+    recon: ReconParams = field(default_factory=ReconParams)
+    group: GroupParams = field(default_factory=GroupParams)
+
+
+def _parse_value(key: str, kind: str, text: str) -> Any:
+    def number(item: str) -> float:
+        item = item.strip()
+        scale = math.pi / 180.0 if item.endswith("deg") else 1.0
+        return float(item.removesuffix("deg")) * scale
+
+    try:
+        if "None" in kind and text.strip().lower() == "none":
+            return None
+        if kind.startswith("tuple"):
+            return tuple(number(x) for x in text.split(","))
+        if kind.startswith("int"):
+            return int(text)
+        return number(text)
+    except ValueError:
+        raise InputError("--option", key, f"expected {kind}, got {text!r}") from None
+
+
+def parse_options(params: StereoParams, options: Mapping[str, str]) -> StereoParams:
+    """``params`` with ``SECTION.FIELD=VALUE`` overrides (angles in rad, or with a ``deg``
+    suffix; tuples comma-separated; ``none`` for optional values)."""
+    sections = {f.name: getattr(params, f.name) for f in fields(params)}
+    valid = sorted(f"{name}.{g.name}" for name, sec in sections.items() for g in fields(sec))
+    changed: dict[str, dict[str, Any]] = {}
+    for key, text in options.items():
+        section, _, name = key.partition(".")
+        kinds = {g.name: str(g.type) for g in fields(sections[section])} \
+            if section in sections else {}
+        if name not in kinds:
+            raise InputError("--option", key, "unknown stereo parameter; valid: "
+                             + ", ".join(valid))
+        changed.setdefault(section, {})[name] = _parse_value(key, kinds[name], text)
+    return replace(params, **{sec: replace(sections[sec], **kv) for sec, kv in changed.items()})

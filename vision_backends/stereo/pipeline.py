@@ -1,0 +1,149 @@
+"""The ``stereo`` backend: rectify → filter → iD → 2D primitives → match → 3D → contours.
+
+Each stage is timed (``ega.timing.StageTimer``); :meth:`StereoBackend.run` returns every
+intermediate result, :meth:`StereoBackend.perceive` only the :class:`~ega.primitives.PrimitiveSet`
+(world frame, colour sides as defined in ``ega.primitives``, ``pixel`` = left-image source).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ega.camera import StereoCalibration
+from ega.errors import EgaError, InputError
+from ega.primitives import PrimitiveSet
+from ega.specs import Capture
+from ega.timing import StageTimer
+from ega.vision_backends.stereo.contours import link_contours
+from ega.vision_backends.stereo.extract import Primitives2D, extract_primitives
+from ega.vision_backends.stereo.idim import intrinsic_dimensionality
+from ega.vision_backends.stereo.match import Matches, match
+from ega.vision_backends.stereo.monogenic import monogenic
+from ega.vision_backends.stereo.params import StereoParams, parse_options
+from ega.vision_backends.stereo.reconstruct import (
+    Primitives3D,
+    reconstruct,
+    refine_directions,
+)
+from ega.vision_backends.stereo.rectify import Rectification, make_rectification
+
+
+@dataclass(frozen=True, eq=False)
+class StereoResult:
+    """Everything one run produced.
+
+    Attributes:
+        primitives: the output set (world frame).
+        left, right: the 2D primitives of the rectified images.
+        matches: the accepted correspondences.
+        reconstructed: the 3D primitives in the rectified left frame (index k ↔ primitive k),
+            with the plane-intersection Θ (before the refinement along contours).
+        position_cov: (M, 3, 3) covariance of each output position, world frame [m²].
+        links: (L, 2) accepted 2D links between output primitives.
+        rectification: how the pair was rectified.
+        seconds: time per stage [s].
+    """
+
+    primitives: PrimitiveSet
+    left: Primitives2D
+    right: Primitives2D
+    matches: Matches
+    reconstructed: Primitives3D
+    position_cov: NDArray[np.float64]
+    links: NDArray[np.int64]
+    rectification: Rectification
+    seconds: dict[str, float]
+
+
+def _as_rgb(image: NDArray | None, name: str) -> NDArray[np.uint8]:
+    if image is None:
+        raise EgaError(f"the stereo backend needs both images; the capture has no {name} image")
+    img = np.asarray(image)
+    if img.ndim == 2:
+        img = np.repeat(img[:, :, None], 3, axis=2)
+    if img.ndim != 3 or img.shape[2] not in (3, 4):
+        raise InputError("capture", name, f"expected an (H, W, 3) RGB image, got {img.shape}")
+    if img.dtype != np.uint8:
+        raise InputError("capture", name, f"expected uint8 pixels, got {img.dtype}")
+    return np.ascontiguousarray(img[:, :, :3])
+
+
+def check_pair(left: NDArray, right: NDArray, calib: StereoCalibration,
+               sources: tuple[str, str] = ("left", "right")) -> None:
+    """One-line :class:`InputError` when the images differ in size or from the calibration."""
+    (hl, wl), (hr, wr) = left.shape[:2], right.shape[:2]
+    if (hl, wl) != (hr, wr):
+        raise InputError(sources[1], "image size", f"expected {wl}x{hl} like the left image, "
+                                                   f"got {wr}x{hr}")
+    if (calib.left.width, calib.left.height) != (wl, hl):
+        raise InputError(sources[0], "image size", f"expected {calib.left.width}x"
+                         f"{calib.left.height} as in the calibration, got {wl}x{hl}")
+
+
+@dataclass
+class StereoBackend:
+    """The early-cognitive-vision front end (DESIGN §9, notes/vision-frontend.md)."""
+
+    params: StereoParams = field(default_factory=StereoParams)
+    name: str = "stereo"
+
+    def perceive(self, capture: Capture, timer: StageTimer | None = None) -> PrimitiveSet:
+        """3D primitives and contours of ``capture`` (world frame); stage times go to
+        ``timer`` when given."""
+        return self.run(capture, timer).primitives
+
+    def with_options(self, options: Mapping[str, str]) -> StereoBackend:
+        """The same backend with parameters overridden from strings, as the CLI gives them:
+        ``SECTION.FIELD=VALUE`` (``filter.wavelength=10``, ``match.z_range=0.3,2``,
+        ``match.min_epipolar_angle=10deg``). Bad keys or values raise :class:`InputError`."""
+        return StereoBackend(parse_options(self.params, options))
+
+    def run(self, capture: Capture, timer: StageTimer | None = None) -> StereoResult:
+        """The full pipeline with its intermediate results and stage times."""
+        timer = timer or StageTimer()
+        p = self.params
+        left, right = _as_rgb(capture.left, "left"), _as_rgb(capture.right, "right")
+        check_pair(left, right, capture.calibration)
+        with timer.stage("rectify"):
+            rect = make_rectification(capture.calibration)
+            left, right = rect.apply(left, right)
+        with timer.stage("filter"):
+            mono = [monogenic(img, p.filter) for img in (left, right)]
+        with timer.stage("idim"):
+            idim = [intrinsic_dimensionality(m, p.filter.wavelength, p.idim) for m in mono]
+        with timer.stage("primitives2d"):
+            pl, pr = (extract_primitives(img, m, d, p.extract)
+                      for img, m, d in zip((left, right), mono, idim, strict=True))
+        with timer.stage("match"):
+            matches = match(pl, pr, rect.focal, rect.baseline, p.match)
+        with timer.stage("reconstruct"):
+            rec = reconstruct(rect.P1, rect.P2, pl, pr, matches, p.match.z_range, p.recon)
+        with timer.stage("contours"):
+            il = rec.source[:, 0]
+            contours, links = link_contours(
+                pl.uv[il], pl.theta[il], pl.phase[il], pl.color_left[il], pl.color_right[il],
+                rec.position, rec.direction, rect.focal, p.extract.spacing, p.group,
+                rec.direction_cov)
+        with timer.stage("refine"):
+            direction = refine_directions(rect.P1, rec.position, rec.direction, pl.uv[il],
+                                          pl.theta[il], contours, p.group.refine_window)
+        with timer.stage("output"):
+            X, D = rect.to_world(rec.position, direction)
+            R = rect.T_world_rect[:3, :3]
+            cov = R @ rec.position_cov @ R.T
+            pixel = pl.uv[il] if rect.is_identity else rect.left_pixels(X)
+            prims = PrimitiveSet(
+                position=X, direction=D, phase=rec.phase, color_left=rec.color_left,
+                color_middle=rec.color_middle, color_right=rec.color_right,
+                contours=tuple(contours), camera_position=rect.T_world_left[:3, 3].copy(),
+                pixel=pixel)
+        return StereoResult(prims, pl, pr, matches, rec, cov, links, rect, dict(timer.seconds))
+
+    def perceive_images(self, left: NDArray, right: NDArray,
+                        calibration: StereoCalibration) -> PrimitiveSet:
+        """3D primitives of an RGB uint8 pair with its calibration."""
+        return self.perceive(Capture(left=left, right=right, calibration=calibration))

@@ -1,0 +1,174 @@
+"""3D primitives by intersecting back-projected planes (Wolff 1989; Pugeault et al. 2008; notes §8).
+
+Orientation: Θ ∝ π_L[:3] × π_R[:3], the line common to the planes through each camera centre and
+its image line. Position: the left viewing ray meets the right primitive's plane, which is immune
+to the aperture problem (a right primitive shifted along its own line gives the same plane).
+Θ's sign is chosen so that it projects onto the left image along the left primitive's
+d = (cos θ_L, sin θ_L); with that sign the primitive set's side s = normalize((C − X) × Θ)
+projects onto n_left = (sin θ_L, −cos θ_L), so ``color_left`` of the 3D primitive is the 2D
+``color_left`` (test: ``tests/stereo/test_colour_sides.py``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ega.vision_backends.stereo.extract import Primitives2D
+from ega.vision_backends.stereo.match import Matches
+from ega.vision_backends.stereo.params import ReconParams
+
+F64 = NDArray[np.float64]
+
+
+@dataclass(frozen=True, eq=False)
+class Primitives3D:
+    """M reconstructed primitives in the rectified left frame.
+
+    Attributes:
+        position: (M, 3) X [m].
+        direction: (M, 3) unit Θ, projecting along the left primitive's d.
+        phase: (M,) circular mean of the two 2D phases [rad].
+        color_left, color_middle, color_right: (M, 3) RGB in [0, 1], averaged over both views.
+        color_confidence: (M, 3) mean confidences of the three colours.
+        position_cov: (M, 3, 3) first-order covariance of X [m²].
+        direction_cov: (M, 3, 3) first-order covariance of Θ.
+        confidence: (M,) S · √(conf_L · conf_R).
+        source: (M, 2) indices of the left and right 2D primitives.
+    """
+
+    position: F64
+    direction: F64
+    phase: F64
+    color_left: F64
+    color_middle: F64
+    color_right: F64
+    color_confidence: F64
+    position_cov: F64
+    direction_cov: F64
+    confidence: F64
+    source: NDArray[np.int64]
+
+    def __len__(self) -> int:
+        return len(self.position)
+
+
+def back_planes(P: F64, uv: F64, theta: F64) -> F64:
+    """(N, 4) planes Pᵀ l through the camera centre and the image lines (uv, θ)."""
+    xh = np.column_stack([uv, np.ones(len(uv))])
+    dh = np.column_stack([np.cos(theta), np.sin(theta), np.zeros(len(uv))])
+    return np.cross(xh, dh) @ P
+
+
+def intersect(P1: F64, P2: F64, uv_l: F64, th_l: F64, uv_r: F64, th_r: F64
+              ) -> tuple[F64, F64, F64, F64]:
+    """Plane-intersection reconstruction of N line elements.
+
+    Returns X (N, 3) [m], unit Θ (N, 3) aligned with the left image direction, the sine of the
+    angle between the two planes (N,), and the ray/plane denominator (N,) (0: degenerate).
+    """
+    pi_l, pi_r = back_planes(P1, uv_l, th_l), back_planes(P2, uv_r, th_r)
+    n_l, n_r = pi_l[:, :3], pi_r[:, :3]
+    t = np.cross(n_l, n_r)
+    norm_t = np.linalg.norm(t, axis=1)
+    sin_angle = norm_t / np.maximum(np.linalg.norm(n_l, axis=1) * np.linalg.norm(n_r, axis=1),
+                                    1e-300)
+    t = t / np.maximum(norm_t, 1e-300)[:, None]
+    M_inv = np.linalg.inv(P1[:, :3])
+    C = -M_inv @ P1[:, 3]
+    rays = np.column_stack([uv_l, np.ones(len(uv_l))]) @ M_inv.T
+    denom = np.einsum("ij,ij->i", n_r, rays)
+    lam = -(n_r @ C + pi_r[:, 3]) / np.where(np.abs(denom) > 1e-300, denom, 1e-300)
+    X = C + lam[:, None] * rays
+    return X, align_with_image(P1, X, t, th_l), sin_angle, denom
+
+
+def align_with_image(P: F64, X: F64, t: F64, theta: F64) -> F64:
+    """Directions t (N, 3) at X (N, 3), each flipped so that its image under P (3, 4) points
+    along d = (cos θ, sin θ)."""
+    a = np.column_stack([X, np.ones(len(X))]) @ P.T
+    b = t @ P[:, :3].T
+    img_dir = b[:, :2] * a[:, 2:3] - a[:, :2] * b[:, 2:3]
+    d = np.column_stack([np.cos(theta), np.sin(theta)])
+    flip = np.einsum("ij,ij->i", img_dir, d) < 0
+    out = t.copy()
+    out[flip] *= -1.0
+    return out
+
+
+def refine_directions(P1: F64, X: F64, t: F64, uv_l: F64, th_l: F64,
+                      contours: list[NDArray[np.int64]], window: int) -> F64:
+    """Θ from the 3D contour instead of the plane intersection (notes §8, refinement by
+    grouping): the principal axis of the positions of each primitive's ±``window`` contour
+    neighbours, projected into its left back-projected plane (which keeps the accurate image
+    direction and takes only the depth slope from the neighbours). Primitives outside
+    contours, or with fewer than 3 points in their window, keep their Θ."""
+    out = t.copy()
+    if window <= 0:
+        return out
+    normals = back_planes(P1, uv_l, th_l)[:, :3]
+    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    for contour in contours:
+        n = len(contour)
+        if n < 3:
+            continue
+        for k in range(n):
+            idx = contour[max(0, k - window):min(n, k + window + 1)]
+            pts = X[idx] - X[idx].mean(axis=0)
+            axis = np.linalg.svd(pts, full_matrices=False)[2][0]
+            i = contour[k]
+            axis = axis - (axis @ normals[i]) * normals[i]
+            norm = np.linalg.norm(axis)
+            if norm > 1e-9:
+                out[i] = axis / norm
+    return align_with_image(P1, X, out, th_l)
+
+
+def _covariances(P1: F64, P2: F64, pl: Primitives2D, pr: Primitives2D, il: NDArray,
+                 ir: NDArray, params: ReconParams) -> tuple[F64, F64]:
+    """First-order Σ_X, Σ_Θ from σ⊥ across each 2D edge and σ_θ, by central differences."""
+    uv_l, th_l, uv_r, th_r = pl.uv[il], pl.theta[il], pr.uv[ir], pr.theta[ir]
+    n_l, n_r = pl.left_normal[il], pr.left_normal[ir]
+    h_x, h_t = 0.05, 1e-3
+    cov_x = np.zeros((len(il), 3, 3))
+    cov_t = np.zeros((len(il), 3, 3))
+    perturbations = (
+        (lambda e: (uv_l + e * n_l, th_l, uv_r, th_r), h_x, params.sigma_perpendicular),
+        (lambda e: (uv_l, th_l + e, uv_r, th_r), h_t, params.sigma_theta),
+        (lambda e: (uv_l, th_l, uv_r + e * n_r, th_r), h_x, params.sigma_perpendicular),
+        (lambda e: (uv_l, th_l, uv_r, th_r + e), h_t, params.sigma_theta),
+    )
+    for args, h, sigma in perturbations:
+        xp, tp, _, _ = intersect(P1, P2, *args(h))
+        xm, tm, _, _ = intersect(P1, P2, *args(-h))
+        jx = (xp - xm) / (2.0 * h) * sigma
+        jt = (tp - tm) / (2.0 * h) * sigma
+        cov_x += jx[:, :, None] * jx[:, None, :]
+        cov_t += jt[:, :, None] * jt[:, None, :]
+    return cov_x, cov_t
+
+
+def reconstruct(P1: F64, P2: F64, pl: Primitives2D, pr: Primitives2D, matches: Matches,
+                z_range: tuple[float, float], params: ReconParams | None = None) -> Primitives3D:
+    """3D primitives of the accepted matches (rectified left frame), dropping degenerate ones:
+    planes closer than ``min_plane_angle``, depth outside ``z_range`` [m]."""
+    p = params or ReconParams()
+    il, ir = matches.left, matches.right
+    X, t, sin_angle, denom = intersect(P1, P2, pl.uv[il], pl.theta[il], pr.uv[ir], pr.theta[ir])
+    ok = ((sin_angle >= np.sin(p.min_plane_angle)) & (np.abs(denom) > 1e-12)
+          & (X[:, 2] >= z_range[0]) & (X[:, 2] <= z_range[1]) & np.all(np.isfinite(X), axis=1))
+    il, ir, X, t = il[ok], ir[ok], X[ok], t[ok]
+    cov_x, cov_t = _covariances(P1, P2, pl, pr, il, ir, p)
+    phase = np.angle(np.exp(1j * pl.phase[il]) + np.exp(1j * pr.phase[ir]))
+    conf = matches.similarity[ok] * np.sqrt(pl.confidence[il] * pr.confidence[ir])
+    return Primitives3D(
+        position=X, direction=t, phase=phase,
+        color_left=0.5 * (pl.color_left[il] + pr.color_left[ir]),
+        color_middle=0.5 * (pl.color_middle[il] + pr.color_middle[ir]),
+        color_right=0.5 * (pl.color_right[il] + pr.color_right[ir]),
+        color_confidence=0.5 * (pl.color_confidence[il] + pr.color_confidence[ir]),
+        position_cov=cov_x, direction_cov=cov_t, confidence=conf,
+        source=np.column_stack([il, ir]).astype(np.int64),
+    )
