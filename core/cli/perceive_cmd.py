@@ -1,7 +1,8 @@
 """``ega perceive``: 3D edge primitives of a scene, written as an ``ega.primitives/1`` file.
 
-Today the input is a simulated scene (``--scene``); real images (``--left/--right/--calib``)
-plug in beside it: :func:`_capture` is the one place that decides where the capture comes from.
+The input is a simulated scene (``--scene``, :func:`_capture`) or a real image pair with its
+OpenCV stereo calibration (``--left/--right/--calib``, :func:`_image_capture`; the backend then
+defaults to ``stereo``).
 """
 
 from __future__ import annotations
@@ -77,6 +78,33 @@ def _backend(name: str, options: dict[str, str], seed: int) -> Any:
     return backend
 
 
+def _run_backend(backend: Any, capture: Any, debug: bool) -> tuple[Any, Any, dict | None]:
+    """Primitives, the backend's own stage timer (None if it keeps none) and, with ``debug``,
+    the debug images: the backend's ``perceive_debug`` when it has one, else the primitives
+    and contours drawn from their ``pixel`` (None when there are no pixels to draw)."""
+    from ega.timing import StageTimer
+
+    takes_timer = "timer" in inspect.signature(backend.perceive).parameters
+    inner = StageTimer() if takes_timer else None
+    if debug and hasattr(backend, "perceive_debug"):
+        prims, views = backend.perceive_debug(capture, timer=inner)
+        return prims, inner, views
+    prims = backend.perceive(capture, timer=inner) if takes_timer else backend.perceive(capture)
+    if not debug:
+        return prims, inner, None
+    import numpy as np
+
+    if len(prims) and not np.isfinite(prims.pixel).any():
+        return prims, inner, None
+    from ega.vision_backends.stereo.debug import primitive_views
+
+    if inner is None:
+        return prims, inner, primitive_views(prims, capture)
+    with inner.stage("debug"):
+        views = primitive_views(prims, capture)
+    return prims, inner, views
+
+
 @click.command()
 @click.option("--scene", help="Simulated scene: a TOML file or a preset (default, "
               "single:<object>, clutter:<n>, ...).")
@@ -96,9 +124,16 @@ def _backend(name: str, options: dict[str, str], seed: int) -> Any:
 @click.option("-o", "--option", "options", multiple=True, metavar="KEY=VALUE",
               help="Backend parameter, repeatable (oracle: spacing=0.004, noise=on, "
                    "noise.depth_sigma=0.003, color_source=model; see docs/oracle.md).")
+@click.option("--debug-dir", metavar="DIR",
+              help="Write debug images here: primitives.png, contours.png (and matches.png "
+                   "for stereo); see docs/stereo.md.")
+@click.option("--json", "as_json", is_flag=True,
+              help='Print {"primitives": N, "contours": M, "seconds": {stage: s}} on stdout '
+                   "instead of the text report.")
 def perceive(scene: str | None, left_image: str | None, right_image: str | None,
              calib: str | None, backend_name: str, out: str, seed: int,
-             options: tuple[str, ...]) -> None:
+             options: tuple[str, ...], debug_dir: str | None = None,
+             as_json: bool = False) -> None:
     """Perceive a scene with a vision backend and write its 3D primitives to --out."""
     from ega.cli.base import warn_broken_plugins
     from ega.io.primitives_file import write_primitives
@@ -114,15 +149,32 @@ def perceive(scene: str | None, left_image: str | None, right_image: str | None,
         capture, source = _image_capture(left_image, right_image, calib, timer)
     else:
         capture, source = _capture(scene, seed, timer)
+    if debug_dir is not None:  # before the perception: a bad directory fails fast
+        from ega.vision_backends.stereo.debug import prepare_directory
+
+        prepare_directory(debug_dir)
     with timer.stage("perceive"):
-        if "timer" in inspect.signature(backend.perceive).parameters:
-            inner = StageTimer()
-            prims = backend.perceive(capture, timer=inner)
-        else:
-            inner = None
-            prims = backend.perceive(capture)
+        prims, inner, views = _run_backend(backend, capture, debug_dir is not None)
     with timer.stage("write"):
         write_primitives(out, prims)
+        written: list[Any] = []
+        if debug_dir is not None and views is not None:
+            from ega.vision_backends.stereo.debug import write_views
+
+            written = write_views(debug_dir, views)
+    if debug_dir is not None and views is None:
+        click.echo(f"ega: warning: backend {backend_name} gives no pixel positions; no debug "
+                   "images", err=True)
+    if as_json:
+        from ega.cli.base import echo_json
+
+        stages = inner.seconds if inner is not None and inner.seconds else \
+            {"perceive": timer.seconds["perceive"]}
+        echo_json({"primitives": len(prims), "contours": prims.contour_count,
+                   "seconds": {k: float(v) for k, v in stages.items()},
+                   "command_seconds": {k: float(v) for k, v in timer.seconds.items()},
+                   "debug_images": [str(p) for p in written]})
+        return
     click.echo(source)
     click.echo(f"backend {backend_name}: {len(prims)} primitives in {prims.contour_count} "
                f"contours -> {out}")
@@ -130,3 +182,5 @@ def perceive(scene: str | None, left_image: str | None, right_image: str | None,
     click.echo(f"time [s]: {stages}; total {timer.total:.3f}")
     if inner is not None and inner.seconds:
         click.echo("  perceive [s]: " + ", ".join(f"{k} {v:.3f}" for k, v in inner.seconds.items()))
+    if written:
+        click.echo(f"debug images: {', '.join(str(p) for p in written)}")

@@ -69,13 +69,31 @@ def sample(img: NDArray, u: NDArray, v: NDArray) -> NDArray[np.float32]:
     return flat[:n].reshape(*shape, *channels)
 
 
-def noise_threshold(amplitude: NDArray, k: float) -> float:
+def noise_threshold(amplitude: NDArray, k: float, median: float | None = None) -> float:
     """T = μ + k·σ of the amplitude of noise, from a Rayleigh fit to the median amplitude
-    (Kovesi's estimate: most pixels carry only noise), in the amplitude's units."""
+    (Kovesi's estimate: most pixels carry only noise), in the amplitude's units; ``median``
+    of ``amplitude`` when already known."""
     if k <= 0:
         return 0.0
-    sigma_r = float(np.median(amplitude)) / np.sqrt(np.log(4.0))
+    med = float(np.median(amplitude)) if median is None else median
+    sigma_r = med / np.sqrt(np.log(4.0))
     return sigma_r * (np.sqrt(np.pi / 2.0) + k * np.sqrt((4.0 - np.pi) / 2.0))
+
+
+def median_and_percentile(values: NDArray, q: float) -> tuple[float, float]:
+    """``np.median(values)`` and ``np.percentile(values, q)`` (linear interpolation, q in %)
+    from one partial sort."""
+    flat = np.asarray(values).ravel()
+    n = flat.size
+    pos = q / 100.0 * (n - 1)
+    lo = int(np.floor(pos))
+    hi = min(lo + 1, n - 1)
+    kth = sorted({(n - 1) // 2, n // 2, lo, hi})
+    part = np.partition(flat, kth)
+    median = 0.5 * (float(part[(n - 1) // 2]) + float(part[n // 2]))
+    frac = pos - lo
+    a, b = float(part[lo]), float(part[hi])
+    return median, a + (b - a) * frac
 
 
 def intrinsic_dimensionality(mono: Monogenic, wavelength: float,
@@ -87,27 +105,36 @@ def intrinsic_dimensionality(mono: Monogenic, wavelength: float,
     p = params or IDimParams()
     sigma = p.window_sigma if p.window_sigma is not None else 0.5 * wavelength
     a = mono.amplitude
-    noise = noise_threshold(a, p.noise_k)
+    if a.size == 0:
+        raise ValueError("intrinsic_dimensionality: empty image")
+    # The noise threshold needs the median of A, A_ref a percentile of (A − T)⁺; (A − T)⁺ is
+    # monotone in A, so its percentile is that of A shifted (one partial sort for both).
+    median, pct = median_and_percentile(a, p.magnitude_percentile)
+    noise = noise_threshold(a, p.noise_k, median)
     signal = np.maximum(a - np.float32(noise), np.float32(0.0))
-    ref = max(float(p.magnitude_scale * np.percentile(signal, p.magnitude_percentile)),
-              float(p.magnitude_floor))
+    ref = max(float(p.magnitude_scale * max(pct - noise, 0.0)), float(p.magnitude_floor))
     x = signal / (signal + np.float32(ref))
     h1, h2 = mono.h1, mono.h2
-    t_re = _blur(h1 * h1 - h2 * h2, sigma)
-    t_im = _blur(2.0 * h1 * h2, sigma)
-    energy = _blur(h1 * h1 + h2 * h2, sigma)
-    coherence = np.hypot(t_re, t_im) / np.maximum(energy, np.float32(1e-12))
-    ov = np.clip(1.0 - coherence, 0.0, 1.0).astype(np.float32)
+    h11, h22 = h1 * h1, h2 * h2
+    t_re = _blur(h11 - h22, sigma)
+    t_im = _blur(np.float32(2.0) * h1 * h2, sigma)
+    energy = _blur(h11 + h22, sigma)
+    coherence = np.sqrt(t_re * t_re + t_im * t_im) / np.maximum(energy, np.float32(1e-12))
+    ov = np.clip(np.float32(1.0) - coherence, np.float32(0.0), np.float32(1.0))
     y = x * ov
-    c0, c1, c2 = 1.0 - x, x - y, y
-    # Non-maximum suppression of A along the normal θ_n (bilinear neighbours at ±1 px).
-    hgt, wid = a.shape
-    vv, uu = np.mgrid[0:hgt, 0:wid].astype(np.float32)
-    nu, nv = np.cos(mono.normal), np.sin(mono.normal)
-    a_plus = cv2.remap(a, uu + nu, vv + nv, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
-    a_minus = cv2.remap(a, uu - nu, vv - nv, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
-    ridge = (a >= a_plus) & (a > a_minus)
+    c0, c1, c2 = np.float32(1.0) - x, x - y, y
     dominant = (c1 >= p.i1d_threshold) & (c1 >= c0) & (c1 >= c2)
-    tensor = (t_re + 1j * t_im).astype(np.complex64)
-    return IntrinsicDim(c0.astype(np.float32), c1.astype(np.float32), c2.astype(np.float32),
-                        tensor, ridge & dominant, ref, noise)
+    # Non-maximum suppression of A along the normal θ_n (bilinear neighbours at ±1 px), at the
+    # i1D-dominant pixels only (the others cannot be candidates).
+    vs, us = np.nonzero(dominant)
+    normal = mono.normal[vs, us]
+    nu, nv = np.cos(normal), np.sin(normal)
+    u, v = us.astype(np.float32), vs.astype(np.float32)
+    a0 = a[vs, us]
+    ridge = (a0 >= sample(a, u + nu, v + nv)) & (a0 > sample(a, u - nu, v - nv))
+    candidates = np.zeros(a.shape, dtype=bool)
+    candidates[vs[ridge], us[ridge]] = True
+    tensor = np.empty(a.shape, np.complex64)
+    tensor.real, tensor.imag = t_re, t_im
+    return IntrinsicDim(c0.astype(np.float32, copy=False), c1.astype(np.float32, copy=False),
+                        c2.astype(np.float32, copy=False), tensor, candidates, ref, noise)

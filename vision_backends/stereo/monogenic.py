@@ -9,6 +9,7 @@ and −π/2 on a bright→dark step.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 import scipy.fft as sfft
@@ -48,19 +49,26 @@ def luminance(rgb: NDArray) -> F32:
     return (img[..., :3].astype(np.float32) @ np.array([0.299, 0.587, 0.114], np.float32))
 
 
+def _radial_log_gabor(u: NDArray, v: NDArray, wavelength: float,
+                      sigma_onf: float) -> NDArray[np.float64]:
+    """Log-Gabor of the radius √(u² + v²) (cycles/px) of broadcastable frequency grids; 0 at
+    DC."""
+    rad = np.hypot(u, v)
+    rad.flat[0] = 1.0  # DC sits at index (0, 0) of fftfreq / rfftfreq grids
+    lg = np.exp(-np.log(rad * wavelength) ** 2 / (2.0 * np.log(sigma_onf) ** 2))
+    lg.flat[0] = 0.0
+    return lg
+
+
 def log_gabor(shape: tuple[int, int], wavelength: float, sigma_onf: float) -> NDArray[np.float64]:
     """(H, W) radial log-Gabor transfer function centred on 1/``wavelength`` cycles/px.
 
-    The DC term and, for even sizes, the Nyquist row and column are zero, so that the packed
-    Riesz transform of :func:`monogenic` is exact.
+    The DC term and, for even sizes, the Nyquist row and column are zero, so that the Riesz
+    transform of :func:`monogenic` is exact (real, odd-symmetric responses).
     """
     rows, cols = shape
-    u = sfft.fftfreq(cols)[None, :]
-    v = sfft.fftfreq(rows)[:, None]
-    rad = np.hypot(u, v)
-    rad[0, 0] = 1.0
-    lg = np.exp(-np.log(rad * wavelength) ** 2 / (2.0 * np.log(sigma_onf) ** 2))
-    lg[0, 0] = 0.0
+    lg = _radial_log_gabor(sfft.fftfreq(cols)[None, :], sfft.fftfreq(rows)[:, None],
+                           wavelength, sigma_onf)
     if cols % 2 == 0:
         lg[:, cols // 2] = 0.0
     if rows % 2 == 0:
@@ -68,36 +76,53 @@ def log_gabor(shape: tuple[int, int], wavelength: float, sigma_onf: float) -> ND
     return lg
 
 
+@lru_cache(maxsize=8)
+def _filters(rows: int, cols: int, wavelength: float, sigma_onf: float, n_scales: int,
+             scale_mult: float) -> tuple[NDArray[np.complex64], ...]:
+    """The band-pass F and the band-passed Riesz kernels F·iu/|f|, F·iv/|f| on the half-plane
+    grid of ``rfft2`` of a (rows, cols) image (complex64, cached per size and parameters)."""
+    u = sfft.rfftfreq(cols)[None, :]
+    v = sfft.fftfreq(rows)[:, None]
+    band = np.zeros((rows, u.shape[1]))
+    for k in range(max(1, n_scales)):
+        band += _radial_log_gabor(u, v, wavelength * scale_mult ** k, sigma_onf)
+    if cols % 2 == 0:
+        band[:, -1] = 0.0  # the Nyquist column of the half plane
+    if rows % 2 == 0:
+        band[rows // 2, :] = 0.0
+    rad = np.hypot(u, v)
+    rad[0, 0] = 1.0
+    out = (band.astype(np.complex64), (band * 1j * u / rad).astype(np.complex64),
+           (band * 1j * v / rad).astype(np.complex64))
+    for a in out:
+        a.flags.writeable = False
+    return out
+
+
 def monogenic(image: NDArray, params: FilterParams | None = None) -> Monogenic:
     """Monogenic signal of a grey (H, W) or RGB (H, W, 3) image (RGB → luminance).
 
     The image is mirror-padded by ``params.pad`` px and the FFT size rounded up to a fast
-    length; one complex FFT forward and two back (even, packed h₁ + i h₂) per scale.
+    length; one real FFT forward and three back (even, h₁, h₂) in single precision, with the
+    filters precomputed once per image size (``scipy.fft`` workers as set by its
+    ``set_workers`` context; 1 by default).
     """
     p = params or FilterParams()
-    img = luminance(image).astype(np.float64)
+    img = luminance(image)
     h, w = img.shape
     pad = int(p.pad)
     rows, cols = sfft.next_fast_len(h + 2 * pad), sfft.next_fast_len(w + 2 * pad)
     padded = np.pad(img, ((pad, rows - h - pad), (pad, cols - w - pad)), mode="symmetric")
-    spectrum = sfft.fft2(padded, workers=-1)
-    u = sfft.fftfreq(cols)[None, :]
-    v = sfft.fftfreq(rows)[:, None]
-    rad = np.hypot(u, v)
-    rad[0, 0] = 1.0
-    riesz = (1j * u - v) / rad  # packed: real part → h1 (u), imaginary part → h2 (v)
-    filt = np.zeros((rows, cols))
-    for k in range(max(1, int(p.n_scales))):
-        filt += log_gabor((rows, cols), p.wavelength * p.scale_mult ** k, p.sigma_onf)
-    band = spectrum * filt
-    even = sfft.ifft2(band, workers=-1).real
-    odd = sfft.ifft2(band * riesz, workers=-1)
+    spectrum = sfft.rfft2(padded)
+    band, riesz_u, riesz_v = _filters(rows, cols, float(p.wavelength), float(p.sigma_onf),
+                                      int(p.n_scales), float(p.scale_mult))
     crop = (slice(pad, pad + h), slice(pad, pad + w))
-    f = even[crop].astype(np.float32)
-    h1 = odd.real[crop].astype(np.float32)
-    h2 = odd.imag[crop].astype(np.float32)
+    f, h1, h2 = (np.ascontiguousarray(sfft.irfft2(spectrum * k, s=(rows, cols))[crop],
+                                      dtype=np.float32)
+                 for k in (band, riesz_u, riesz_v))
     amplitude = np.sqrt(f * f + h1 * h1 + h2 * h2)
-    normal = np.mod(np.arctan2(h2, h1), np.float32(np.pi))
-    normal[normal >= np.float32(np.pi)] = 0.0  # float32 rounding of mod(−0⁻, π)
+    normal = np.arctan2(h2, h1)  # mod π below; np.mod is ~10× slower than this
+    np.add(normal, np.float32(np.pi), out=normal, where=normal < 0)
+    normal[normal >= np.float32(np.pi)] = 0.0  # atan2 = π, and float32 rounding of −0⁻ + π
     phase = np.arctan2(h1 * np.cos(normal) + h2 * np.sin(normal), f).astype(np.float32)
     return Monogenic(f, h1, h2, amplitude, normal, phase)

@@ -143,6 +143,19 @@ class StereoBackend:
                 pixel=pixel)
         return StereoResult(prims, pl, pr, matches, rec, cov, links, rect, dict(timer.seconds))
 
+    def perceive_debug(self, capture: Capture, timer: StageTimer | None = None
+                       ) -> tuple[PrimitiveSet, dict[str, NDArray[np.uint8]]]:
+        """:meth:`perceive` plus its debug images (``primitives``, ``contours``, ``matches``;
+        BGR uint8, see :mod:`~ega.vision_backends.stereo.debug`); the drawing is timed as the
+        stage ``debug``."""
+        from ega.vision_backends.stereo.debug import stereo_views
+
+        timer = timer or StageTimer()
+        result = self.run(capture, timer)
+        with timer.stage("debug"):
+            views = stereo_views(result, capture)
+        return result.primitives, views
+
     def perceive_images(self, left: NDArray, right: NDArray,
                         calibration: StereoCalibration) -> PrimitiveSet:
         """3D primitives of an RGB uint8 pair with its calibration."""
