@@ -3,11 +3,12 @@
 For every primitive a of contour A and every other contour B, the *associated* primitive of B is
 the one closest to the line through X_a perpendicular to Θ_a, i.e. minimising |Θ_a·(X_b − X_a)|;
 it is kept when that offset is within the tolerance of B (``association_offset_spacings`` of B's
-median primitive spacing, or ``association_single_offset`` for a one-primitive contour). Associations of A→B and B→A are
-pooled. A contour pair is *similar* (co-planar and co-colour) when it has at least
-``min_associations`` non-degenerate associations (or, for contours too short to give that many,
-two per primitive of the shorter contour: both directions of each facing pair) and at least
-``contour_pass_fraction`` of them are co-planar and at least that fraction co-colour.
+median primitive spacing, or ``association_single_offset`` for a one-primitive contour).
+Associations of A→B and B→A are pooled. A contour pair is *similar* (co-planar and co-colour)
+when it has at least ``min_associations`` non-degenerate associations (or, for contours too
+short to give that many, two per primitive of the shorter contour: both directions of each
+facing pair) and at least ``contour_pass_fraction`` of them are co-planar and at least that
+fraction co-colour.
 """
 
 from __future__ import annotations
@@ -78,21 +79,19 @@ def associate(
                    params.association_single_offset)
     X = prims.position[members]
     T = prims.direction[members]
-    tx_all = X @ T.T  # tx_all[b, a] = Θ_a · X_b  (computed once, sliced per chunk)
     own = np.einsum("ij,ij->i", T, X)  # Θ_a · X_a
-    cols = np.arange(len(members))
+    seg_of_member = np.searchsorted(seg_contour, label)
+    seg_len = lengths[nonempty]
+    seg_tol = tol[seg_contour]
     out_a, out_b, out_ca, out_cb = [], [], [], []
     for lo in range(0, len(members), ROW_CHUNK):
         hi = min(lo + ROW_CHUNK, len(members))
-        offset = np.abs(tx_all[:, lo:hi].T - own[lo:hi, None])  # (rows, M)
-        offset[label[lo:hi, None] == label[None, :]] = np.inf
+        offset = np.abs(T[lo:hi] @ X.T - own[lo:hi, None])  # (rows, M): |Θ_a·(X_b − X_a)|
         best = np.minimum.reduceat(offset, starts, axis=1)  # (rows, segments)
-        hit = offset == best[:, np.searchsorted(seg_contour, label)]
-        first = np.minimum.reduceat(np.where(hit, cols, len(members)), starts, axis=1)
-        keep = best <= tol[seg_contour][None, :]
-        r, s = np.nonzero(keep)
+        best[np.arange(hi - lo), seg_of_member[lo:hi]] = np.inf  # not with its own contour
+        r, s = np.nonzero(best <= seg_tol[None, :])
         out_a.append(members[lo + r])
-        out_b.append(members[first[r, s]])
+        out_b.append(members[_segment_argmin(offset, r, s, starts, seg_len)])
         out_ca.append(label[lo + r])
         out_cb.append(seg_contour[s])
     return (
@@ -101,6 +100,23 @@ def associate(
         np.concatenate(out_ca),
         np.concatenate(out_cb),
     )
+
+
+def _segment_argmin(offset: NDArray, rows: NDArray, segs: NDArray, starts: NDArray,
+                    seg_len: NDArray, batch: int = 4096) -> NDArray[np.int64]:
+    """Column of the first minimum of ``offset[row]`` within each segment ``seg`` (batched by
+    segment length, so one long contour does not pad every other one)."""
+    out = np.empty(len(rows), dtype=np.int64)
+    order = np.argsort(seg_len[segs], kind="stable")
+    for lo in range(0, len(order), batch):
+        pick = order[lo:lo + batch]
+        r, sg = rows[pick], segs[pick]
+        n = seg_len[sg]
+        width = np.arange(int(n.max()))
+        cols = starts[sg][:, None] + np.minimum(width[None, :], n[:, None] - 1)
+        vals = np.where(width[None, :] < n[:, None], offset[r[:, None], cols], np.inf)
+        out[pick] = starts[sg] + np.argmin(vals, axis=1)
+    return out
 
 
 def contour_relations(prims: PrimitiveSet, params: RelationParams) -> ContourRelations:
