@@ -57,7 +57,8 @@ def _list(kind: str, as_json: bool) -> None:
     registry = get_plugin_manager().registries()[kind]
     warn_broken_plugins()
     rows = [{"name": e.spec.name, "summary": e.spec.summary, "plugin": e.provider,
-             **({"metadata": e.spec.metadata} if e.spec.metadata else {})}
+             **({"metadata": e.spec.metadata} if e.spec.metadata else {}),
+             **({"capabilities": _capabilities(e.spec)} if kind == "embodiments" else {})}
             for e in registry.entries()]
     if as_json:
         echo_json({"format": f"ega.{kind}/1", kind: rows})
@@ -66,6 +67,35 @@ def _list(kind: str, as_json: bool) -> None:
         click.echo(f"no {registry.kind}s registered")
     for row in rows:
         click.echo(f"{row['name']:<16} {row['summary']}  [{row['plugin']}]")
+        if kind == "embodiments":
+            click.echo(" " * 17 + _capability_line(row["capabilities"]))
+
+
+CAPABILITY_KEYS = ("ega_types", "max_aperture", "pinch_aperture", "grasp_depth",
+                   "approach_distance", "symmetric")
+
+
+def _capabilities(spec: Any) -> dict[str, Any]:
+    """The embodiment's grasp capabilities: from its registration metadata, else built."""
+    meta = spec.metadata or {}
+    if all(k in meta for k in CAPABILITY_KEYS):
+        return {k: meta[k] for k in CAPABILITY_KEYS}
+    try:
+        c = spec.factory().capabilities
+    except Exception as exc:  # a broken factory must not break the listing
+        return {"error": f"{type(exc).__name__}: {exc}"}
+    return {"ega_types": sorted(c.ega_types), "max_aperture": c.max_aperture,
+            "pinch_aperture": c.pinch_aperture, "grasp_depth": c.grasp_depth,
+            "approach_distance": c.approach_distance, "symmetric": c.symmetric}
+
+
+def _capability_line(caps: dict[str, Any]) -> str:
+    if "error" in caps:
+        return f"capabilities unavailable: {caps['error']}"
+    mm = lambda v: f"{float(v) * 1e3:.0f} mm"  # noqa: E731
+    return (f"EGA {','.join(str(t) for t in caps['ega_types'])}  aperture 0–"
+            f"{mm(caps['max_aperture'])}  pinch {mm(caps['pinch_aperture'])}  grasp depth "
+            f"{mm(caps['grasp_depth'])}  approach {mm(caps['approach_distance'])}")
 
 
 @click.command()

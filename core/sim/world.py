@@ -101,7 +101,7 @@ class World:
         self.settle_report = settle(self.model, self.data, [o.body_id for o in self.objects],
                                     self.object_geom_ids, {self.surface_geom_ids[0]},
                                     max_time=max_time)
-        self.settled_state = self._get_state()
+        self.settled_state = self.get_state()
         return self.settle_report
 
     def reset(self) -> None:
@@ -113,11 +113,24 @@ class World:
                                mujoco.mjtState.mjSTATE_INTEGRATION)
         mujoco.mj_forward(self.model, self.data)
 
-    def _get_state(self) -> NDArray[np.float64]:
+    def get_state(self) -> NDArray[np.float64]:
+        """The full integration state (time, qpos, qvel, act, ctrl, ...) as a flat array."""
         spec = mujoco.mjtState.mjSTATE_INTEGRATION
         state = np.empty(mujoco.mj_stateSize(self.model, spec))
         mujoco.mj_getState(self.model, self.data, state, spec)
         return state
+
+    def set_state(self, state: NDArray[np.float64]) -> None:
+        """Restore a state from :meth:`get_state` (of a world built from the same scene)."""
+        spec = mujoco.mjtState.mjSTATE_INTEGRATION
+        state = np.asarray(state, dtype=float)
+        if state.shape != (mujoco.mj_stateSize(self.model, spec),):
+            from ega.errors import EgaError
+
+            raise EgaError(f"a stored world state of size {state.size} does not fit this world "
+                           f"({mujoco.mj_stateSize(self.model, spec)}); was the scene changed?")
+        mujoco.mj_setState(self.model, self.data, state, spec)
+        mujoco.mj_forward(self.model, self.data)
 
     def warnings(self) -> dict[str, int]:
         """MuJoCo warnings that fired, by name."""

@@ -23,6 +23,7 @@ from ega.specs import GraspCapabilities
 
 if TYPE_CHECKING:
     from ega.kinematics import Kinematics
+    from ega.sim_embodiment import SimulationInterface
 
 MODEL_DIR = Path(__file__).parent / "model"
 
@@ -116,7 +117,7 @@ class MujocoNames:
 
 @dataclass(eq=False)
 class Rx60Parallel:
-    """The RX60 + PG70 embodiment (satisfies :class:`ega.specs.Embodiment`).
+    """The RX60 + PG70 embodiment (satisfies :class:`ega.sim_embodiment.SimulatedEmbodiment`).
 
     Attributes:
         name: ``"rx60_parallel"``.
@@ -155,6 +156,14 @@ class Rx60Parallel:
 
         return Kinematics(self.urdf_path, tcp_frame=self.tcp_frame, arm_joints=self.arm_joints,
                           base_pose=self.base_pose)
+
+    def simulation(self) -> SimulationInterface:
+        """The robot in MuJoCo (:class:`ega.sim_embodiment.SimulationInterface`): attached at
+        ``base_pose`` with prefix ``rx60/``, at home with the jaws open; the PG70 as virtual
+        fingers; the wrist F/T sensor; the drop zone; the stereo rig beside the robot."""
+        from ega.embodiments.rx60_parallel.sim import simulation_interface
+
+        return simulation_interface(self)
 
     def realise(self, oppositions: Oppositions) -> Oppositions:
         """One PG70 grasp per opposition it can do, with the TCP pose unchanged.

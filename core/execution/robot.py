@@ -1,0 +1,168 @@
+"""A simulated embodiment bound to a compiled world: ids resolved once, typed reads and writes.
+
+:class:`SimRobot` is what the executor talks to; it knows only the names an embodiment's
+:class:`~ega.sim_embodiment.SimulationInterface` gives.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from functools import cached_property
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from ega.errors import EgaError, UnknownNameError
+from ega.sim.scene import Scene
+from ega.sim.world import World, build_world
+from ega.sim_embodiment import SimulatedEmbodiment, SimulationInterface, require_simulated
+
+GRAVITY = 9.81
+"""|g| [m/s²] used for the expected gravity wrench (the world's model value is used when
+bound)."""
+
+
+def cross(a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64]:
+    """a × b of two 3-vectors (np.cross is ~20× slower on one pair)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                     a[0] * b[1] - a[1] * b[0]])
+
+
+def _id(model: mujoco.MjModel, kind: mujoco.mjtObj, name: str, what: str) -> int:
+    i = mujoco.mj_name2id(model, kind, name)
+    if i < 0:
+        names = [mujoco.mj_id2name(model, kind, k) or "" for k in range(_count(model, kind))]
+        raise UnknownNameError(what, name, [n for n in names if n])
+    return int(i)
+
+
+def _count(model: mujoco.MjModel, kind: mujoco.mjtObj) -> int:
+    return {mujoco.mjtObj.mjOBJ_JOINT: model.njnt, mujoco.mjtObj.mjOBJ_ACTUATOR: model.nu,
+            mujoco.mjtObj.mjOBJ_SITE: model.nsite, mujoco.mjtObj.mjOBJ_SENSOR: model.nsensor,
+            mujoco.mjtObj.mjOBJ_BODY: model.nbody}[kind]
+
+
+class SimRobot:
+    """An embodiment's robot inside ``world`` (see :func:`robot_world` to build both).
+
+    Args:
+        world: a world built with ``interface.attachment``.
+        embodiment: the embodiment (for kinematics, home and joint speeds).
+        interface: its simulation interface (the one the world was built with).
+    """
+
+    def __init__(self, world: World, embodiment: SimulatedEmbodiment,
+                 interface: SimulationInterface) -> None:
+        self.world, self.embodiment, self.interface = world, embodiment, interface
+        m, p = world.model, interface.prefix
+        J, A = mujoco.mjtObj.mjOBJ_JOINT, mujoco.mjtObj.mjOBJ_ACTUATOR
+        self.arm_qpos = np.array([m.jnt_qposadr[_id(m, J, p + n, "arm joint")]
+                                  for n in interface.arm_joints])
+        self.arm_dof = np.array([m.jnt_dofadr[_id(m, J, p + n, "arm joint")]
+                                 for n in interface.arm_joints])
+        self.arm_ctrl = np.array([_id(m, A, p + n, "arm actuator")
+                                  for n in interface.arm_actuators])
+        hand = interface.hand
+        self.hand_ctrl = np.array([_id(m, A, p + n, "hand actuator") for n in hand.actuators])
+        self.hand_qpos = np.array([m.jnt_qposadr[_id(m, J, p + n, "hand joint")]
+                                   for n in hand.joints])
+        S = mujoco.mjtObj.mjOBJ_SENSOR
+        self.tcp_site = _id(m, mujoco.mjtObj.mjOBJ_SITE, p + interface.tcp_site, "site")
+        self.ft_site = _id(m, mujoco.mjtObj.mjOBJ_SITE, p + interface.ft_site, "site")
+        fs = _id(m, S, p + interface.force_sensor, "sensor")
+        ts = _id(m, S, p + interface.torque_sensor, "sensor")
+        self._force = slice(m.sensor_adr[fs], m.sensor_adr[fs] + 3)
+        self._torque = slice(m.sensor_adr[ts], m.sensor_adr[ts] + 3)
+        self.gravity = float(np.linalg.norm(m.opt.gravity)) or GRAVITY
+        if len(self.arm_qpos) != embodiment.kinematics.nq:
+            raise EgaError(f"embodiment {embodiment.name!r}: {len(self.arm_qpos)} arm joints in "
+                           f"the MJCF, {embodiment.kinematics.nq} in the kinematics")
+
+    # --- reads -----------------------------------------------------------------------------
+
+    @property
+    def q(self) -> NDArray[np.float64]:
+        """(n,) arm joint positions [rad]."""
+        return self.world.data.qpos[self.arm_qpos].copy()
+
+    @property
+    def qd(self) -> NDArray[np.float64]:
+        """(n,) arm joint velocities [rad/s]."""
+        return self.world.data.qvel[self.arm_dof].copy()
+
+    def aperture(self) -> float:
+        """Aperture of the virtual fingers [m], from the hand's own joint positions."""
+        return float(self.interface.hand.aperture(self.world.data.qpos[self.hand_qpos]))
+
+    def tcp_pose(self) -> NDArray[np.float64]:
+        """(4, 4) T_world_tcp from the simulator [m]."""
+        return self._site_pose(self.tcp_site)
+
+    def ft_pose(self) -> NDArray[np.float64]:
+        """(4, 4) T_world_ft, the F/T sensor frame [m]."""
+        return self._site_pose(self.ft_site)
+
+    def _site_pose(self, sid: int) -> NDArray[np.float64]:
+        d = self.world.data
+        T = np.eye(4)
+        T[:3, :3] = d.site_xmat[sid].reshape(3, 3)
+        T[:3, 3] = d.site_xpos[sid]
+        return T
+
+    def wrench(self) -> NDArray[np.float64]:
+        """(6,) measured (force [N], torque [N·m]) in the F/T frame."""
+        s = self.world.data.sensordata
+        return np.concatenate([s[self._force], s[self._torque]])
+
+    def gravity_wrench(self, payload_mass: float = 0.0,
+                       payload_com: NDArray[np.float64] | None = None) -> NDArray[np.float64]:
+        """(6,) what gravity alone makes the sensor read now [N, N·m]: the tool
+        (``tool_mass`` at ``tool_com``) plus an optional payload [kg] at ``payload_com``
+        (F/T frame [m])."""
+        R = self.world.data.site_xmat[self.ft_site].reshape(3, 3)
+        up = R.T @ np.array([0.0, 0.0, self.gravity])
+        f_tool = self.interface.tool_mass * up
+        f_pay = payload_mass * up
+        com = np.zeros(3) if payload_com is None else payload_com
+        torque = cross(self.interface.tool_com, f_tool) + cross(com, f_pay)
+        return np.concatenate([f_tool + f_pay, torque])
+
+    # --- writes ----------------------------------------------------------------------------
+
+    def command_arm(self, q: NDArray[np.float64]) -> None:
+        """Arm position targets [rad]."""
+        self.world.data.ctrl[self.arm_ctrl] = q
+
+    def command_hand(self, ctrl: tuple[float, ...] | list[float]) -> None:
+        """Hand actuator controls."""
+        self.world.data.ctrl[self.hand_ctrl] = np.asarray(ctrl, float)
+
+    # --- ground-truth helpers (never used for sensing) ---------------------------------------
+
+    @cached_property
+    def robot_geom_ids(self) -> frozenset[int]:
+        """Geoms of the robot (bodies whose name starts with the prefix)."""
+        m, p = self.world.model, self.interface.prefix
+        bodies = {b for b in range(m.nbody) if (m.body(b).name or "").startswith(p)}
+        return frozenset(int(g) for g in range(m.ngeom) if m.geom_bodyid[g] in bodies)
+
+    @cached_property
+    def tool_geom_ids(self) -> frozenset[int]:
+        """Geoms of the tool bodies (the hand beyond the F/T sensor)."""
+        m, p = self.world.model, self.interface.prefix
+        bodies = {_id(m, mujoco.mjtObj.mjOBJ_BODY, p + b, "tool body")
+                  for b in self.interface.tool_bodies}
+        return frozenset(int(g) for g in range(m.ngeom) if m.geom_bodyid[g] in bodies)
+
+
+def robot_world(embodiment: object, scene: Scene, *, use_rig: bool = True,
+                settle: bool = True) -> tuple[World, SimRobot]:
+    """Build ``scene`` with the embodiment's robot attached (and its rig, when it has one and
+    ``use_rig``), settled, and bind the robot."""
+    emb = require_simulated(embodiment)
+    interface = emb.simulation()
+    if use_rig and interface.rig is not None:
+        scene = dataclasses.replace(scene, rig=interface.rig)
+    world = build_world(scene, interface.attachment, settle=settle)
+    return world, SimRobot(world, emb, interface)

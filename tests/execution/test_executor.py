@@ -1,0 +1,144 @@
+"""The executor: the paper's outcomes against ground truth, and nothing physical raises."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import mujoco
+import numpy as np
+
+from ega.execution import GraspExecutor, Outcome, Truth, top_grasp
+from ega.execution.known_grasps import rim_grasp
+from ega.execution.robot import SimRobot
+
+
+def _turned(T: np.ndarray, angle: float) -> np.ndarray:
+    c, s = math.cos(angle), math.sin(angle)
+    out = T.copy()
+    out[:3, :3] = T[:3, :3] @ np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    return out
+
+
+def test_box_is_grasped_carried_and_dropped_within_speed_limits(rx60, world_with):
+    world, robot = world_with("box_small", yaw=0.4)
+    g = top_grasp(world.objects[0], rx60.capabilities)
+    ex = GraspExecutor(robot)
+    res = ex.execute(g.tcp, g.aperture)
+    assert res.label is Outcome.SUCCESSFUL, res.reason
+    gt = res.ground_truth
+    assert gt.truth is Truth.HELD and gt.lifted_object == "box_small" and gt.in_drop_zone
+    assert gt.lift_height > 0.08 and gt.moved_objects == ["box_small"]
+    assert abs(res.apertures["closed"] - g.width) < 0.003
+    assert list(res.timings) == ["to_approach", "approach", "close", "lift", "hold", "carry",
+                                 "release", "home"]
+    assert res.speed_ratio <= ex.config.motion.speed_fraction * 1.15
+    assert np.abs(robot.q - rx60.home).max() < 0.02
+    json.dumps(res.to_dict(), allow_nan=False)
+
+
+def test_inside_out_grasp_opens_in_a_cup(rx60, world_with):
+    world, robot = world_with("cup")
+    T = np.eye(4)
+    T[:3, :3] = np.diag([1.0, -1.0, -1.0])
+    T[:3, 3] = world.objects[0].pose()[:3, 3] + [0.0, 0.0, 0.07]
+    res = GraspExecutor(robot).execute(T, 0.0, sense=-1)
+    assert res.label is Outcome.SUCCESSFUL, res.reason
+    assert res.ground_truth.truth is Truth.HELD
+    assert res.apertures["closed"] < rx60.capabilities.max_aperture - 0.01
+
+
+def test_rim_pinch_of_a_cup(rx60, world_with):
+    world, robot = world_with("cup")
+    g = rim_grasp(world.objects[0], rx60.capabilities, angle=0.5)
+    res = GraspExecutor(robot).execute(g.tcp, g.aperture)
+    assert res.label is Outcome.SUCCESSFUL and res.ground_truth.truth is Truth.HELD
+
+
+def test_a_shallow_grip_on_a_heavy_box_is_unstable(rx60, world_with):
+    world, robot = world_with("heavy")
+    g = top_grasp(world.objects[0], rx60.capabilities)
+    T = g.tcp.copy()
+    T[2, 3] = world.objects[0].bounds()[1, 2] + rx60.capabilities.grasp_depth - 0.002
+    res = GraspExecutor(robot).execute(T, g.aperture)
+    assert res.label is Outcome.UNSTABLE, res.reason
+    assert res.ground_truth.truth is Truth.SLIPPED
+    assert res.ground_truth.gripped_object == "heavy"
+
+
+def test_missing_the_object_is_unsuccessful(rx60, world_with):
+    world, robot = world_with("box_small")
+    g = top_grasp(world.objects[0], rx60.capabilities)
+    T = g.tcp.copy()
+    T[1, 3] += 0.06  # beside the box
+    res = GraspExecutor(robot).execute(T, g.aperture)
+    assert res.label is Outcome.UNSUCCESSFUL and res.ground_truth.truth is Truth.MISSED
+    assert abs(res.apertures["closed"]) < robot.interface.hand.tolerance
+
+
+def test_landing_on_a_box_too_wide_for_the_opening_is_a_collision(rx60, world_with):
+    world, robot = world_with("box_medium")  # 60 × 90 mm
+    g = top_grasp(world.objects[0], rx60.capabilities)
+    res = GraspExecutor(robot).execute(_turned(g.tcp, math.pi / 2), 0.05)
+    assert res.label is Outcome.COLLISION, res.reason
+    assert res.ground_truth.truth is Truth.COLLISION
+    assert "back_off" in res.timings and res.phase == "home"
+    f, t = res.ft_residual_max["approach"]
+    assert f > GraspExecutor(robot).config.thresholds.force
+    assert np.abs(robot.q - rx60.home).max() < 0.02
+
+
+def test_an_unreachable_grasp_is_aborted_without_moving(rx60, world_with):
+    world, robot = world_with("box_small")
+    T = np.eye(4)
+    T[:3, :3] = np.diag([1.0, -1.0, -1.0])
+    T[:3, 3] = [2.5, 0.0, 0.1]
+    res = GraspExecutor(robot).execute(T, 0.05)
+    assert res.label is Outcome.ABORTED and "no IK solution" in res.reason
+    assert res.ground_truth.truth is Truth.NONE and res.ground_truth.moved_objects == []
+    assert np.abs(robot.q - rx60.home).max() < 1e-3
+
+
+def test_a_given_joint_path_is_followed(rx60, world_with):
+    world, robot = world_with("box_small")
+    g = top_grasp(world.objects[0], rx60.capabilities)
+    kin = rx60.kinematics
+    approach = g.tcp.copy()
+    approach[:3, 3] -= rx60.capabilities.approach_distance * g.tcp[:3, 2]
+    q_app = kin.ik(approach, seed=robot.q).q
+    via = 0.5 * (robot.q + q_app) + np.array([0.2, -0.1, 0.0, 0.0, 0.0, 0.0])
+    res = GraspExecutor(robot).execute(g.tcp, g.aperture, path=np.array([robot.q, via, q_app]))
+    assert res.label is Outcome.SUCCESSFUL, res.reason
+
+
+def test_a_diverging_simulation_is_aborted_and_the_world_reset(rx60, world_with, monkeypatch):
+    world, robot = world_with("box_small")
+    g = top_grasp(world.objects[0], rx60.capabilities)
+    before = world.objects[0].pose()
+    q0 = robot.q
+    calls = {"n": 0}
+    original = SimRobot.command_arm
+
+    def bad(self, q):
+        calls["n"] += 1
+        original(self, q if calls["n"] < 600 else q * np.nan)  # NaN targets mid-approach
+
+    monkeypatch.setattr(SimRobot, "command_arm", bad)
+    res = GraspExecutor(robot).execute(g.tcp, g.aperture)
+    assert res.label is Outcome.ABORTED and "diverged" in res.reason, res.reason
+    assert np.allclose(robot.q, q0) and np.allclose(world.objects[0].pose(), before)
+    monkeypatch.undo()
+    again = GraspExecutor(robot).execute(g.tcp, g.aperture)
+    assert again.label is Outcome.SUCCESSFUL, again.reason
+
+
+def test_an_object_knocked_away_is_reported_not_raised(rx60, world_with):
+    world, robot = world_with("can")
+    p = world.objects[0].pose()[:3, 3]
+    T = np.eye(4)  # top-down, one jaw landing on the can's rim
+    T[:3, :3] = np.diag([1.0, -1.0, -1.0])
+    T[:3, 3] = p + [0.03, 0.0, 0.08]
+    res = GraspExecutor(robot).execute(T, 0.02)
+    assert res.label in set(Outcome) and res.reason
+    mujoco.mj_forward(world.model, world.data)
+    assert np.all(np.isfinite(world.data.qpos))
