@@ -270,7 +270,8 @@ class EpisodicMemory:
             args = (run_id,)
         keys = ("run_id", "seq", "label", "reason", "truth_lifted", "truth_object", "ega",
                 "score", *FEATURE_NAMES, "tcp", "aperture")
-        return [dict(zip(keys, row)) for row in self.db.execute(query + " ORDER BY a.id", args)]
+        rows = self.db.execute(query + " ORDER BY a.id", args)
+        return [dict(zip(keys, row, strict=True)) for row in rows]
 
     def last_world_state(self, run_id: int) -> NDArray[np.float64] | None:
         """The simulator state stored with the run's last attempt, or None."""

@@ -29,6 +29,9 @@ class PlannerOptions:
     """Waypoints of the returned path (after interpolation)."""
     check_straight_first: bool = True
     """Try the straight joint-space segment before planning (it often is free)."""
+    seed: int = 0
+    """Seed of OMPL's random generator, set once per process before the first plan (OMPL
+    allows no reseeding later), so the same sequence of queries gives the same paths."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -75,6 +78,9 @@ def plan_path(is_valid: Callable[[NDArray], bool], start: ArrayLike, goal: Array
     return PlanResult(path, time.perf_counter() - t0)
 
 
+_SEEDED = False
+
+
 def _rrt_connect(is_valid: Callable[[NDArray], bool], a: NDArray, b: NDArray, lo: NDArray,
                  hi: NDArray, options: PlannerOptions) -> NDArray | None:
     from ompl import base as ob
@@ -82,6 +88,10 @@ def _rrt_connect(is_valid: Callable[[NDArray], bool], a: NDArray, b: NDArray, lo
     from ompl import util as ou
 
     ou.setLogLevel(ou.LogLevel.LOG_NONE)
+    global _SEEDED
+    if not _SEEDED:
+        ou.RNG.setSeed(options.seed)
+        _SEEDED = True
     n = len(a)
     space = ob.RealVectorStateSpace(n)
     bounds = ob.RealVectorBounds(n)

@@ -6,8 +6,16 @@ import numpy as np
 import pytest
 
 from ega.collision import FLOOR, CollisionWorld
-from ega.filters import (ACCEPTED, NOT_EVALUATED, OUTSIDE_ROI, TOOL_COLLISION, UNREACHABLE,
-                         FilterParams, GraspFilter, approach_pose)
+from ega.filters import (
+    ACCEPTED,
+    NOT_EVALUATED,
+    OUTSIDE_ROI,
+    TOOL_COLLISION,
+    UNREACHABLE,
+    FilterParams,
+    GraspFilter,
+    approach_pose,
+)
 from ega.geometry.oppositions import CLOSE, Oppositions
 from ega.kinematics import Kinematics
 from ega.planning import PlannerOptions, plan_path
@@ -76,7 +84,8 @@ def test_planner_finds_a_valid_path_around_a_wall(robot, kin_at):
     assert plan.success, plan.reason
     np.testing.assert_allclose(plan.path[0], robot.home)
     np.testing.assert_allclose(plan.path[-1], goal.q)
-    dense = np.concatenate([np.linspace(a, b, 10) for a, b in zip(plan.path[:-1], plan.path[1:])])
+    pairs = zip(plan.path[:-1], plan.path[1:], strict=True)
+    dense = np.concatenate([np.linspace(a, b, 10) for a, b in pairs])
     assert not any(world.in_collision(q) for q in dense)
 
 

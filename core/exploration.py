@@ -1,0 +1,331 @@
+"""The grasping behaviour of the paper's Fig. 10, for any simulated embodiment:
+
+capture → perceive → hypotheses → rank → filter (≤ 5 accepted) → execute the accepted ones in
+order until the scene has changed → capture again; until the attempt budget is spent or nothing
+is left to try. Every capture and attempt goes to the episodic memory as it happens.
+
+"The scene has changed" is decided from what the hand senses, not from the simulator: after a
+*successful*, *unstable* or *collision* attempt the robot looks again; after an *unsuccessful*
+one (the fingers closed on nothing) it tries the next accepted hypothesis. Hypotheses that match
+an attempt of this run that did not succeed (same EGA type, TCP within ``repeat_distance`` and
+``repeat_angle``) are not tried again, so a run cannot loop on one failure.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ega.collision import FLOOR, SurfaceBox
+from ega.filters import FilterParams, GraspFilter, in_box
+from ega.geometry.oppositions import Oppositions
+from ega.grasp_sources import make_grasp_source
+from ega.params import EgaParams
+from ega.planning import PlannerOptions
+from ega.rankers import rank
+from ega.specs import RankingContext
+from ega.timing import StageTimer
+
+STAGES = ("perception", "hypotheses", "ranking", "filtering", "execution")
+SCENE_CHANGING = ("successful", "unstable", "collision")
+
+
+@dataclass(frozen=True)
+class RunConfig:
+    """Everything that defines a run (stored with it in the memory)."""
+
+    embodiment: str
+    scene: str = "default"
+    attempts: int = 30
+    seed: int = 0
+    backend: str = "stereo"
+    ranker: str = "verticality"
+    memory: str = "ega-memory.db"
+    max_accepted: int = 5
+    planner_timeout: float = 1.0
+    repeat_distance: float = 0.01
+    """A hypothesis this close (P_TCP) to a failed attempt of the same type is not retried [m]."""
+    repeat_angle: float = math.radians(15.0)
+    """... and whose approach direction is within this angle of it [rad]."""
+    grasp_source: str = "ega"
+    """Where the candidates come from (:mod:`ega.grasp_sources`): ``ega`` or a baseline."""
+    max_failures: int = 0
+    """End the run after this many sensed non-successful attempts in a row (0: never; VGN's
+    clutter-removal rounds use 2)."""
+
+    def as_dict(self) -> dict[str, Any]:
+        """Plain values for the memory."""
+        return dict(self.__dict__)
+
+
+@dataclass
+class RunSummary:
+    """What a run did (the ``ega run`` table and ``--json``)."""
+
+    run_id: int
+    config: RunConfig
+    attempts: int = 0
+    outcomes: dict[str, int] = field(default_factory=dict)
+    by_ega: dict[int, dict[str, int]] = field(default_factory=dict)
+    objects: int = 0
+    removed: int = 0
+    lifted: int = 0
+    hypotheses: int = 0
+    captures: int = 0
+    stop_reason: str = ""
+    timer: StageTimer = field(default_factory=StageTimer)
+    wall: float = 0.0
+
+    def count(self, label: str, ega: int) -> None:
+        """Add one attempt's label."""
+        self.attempts += 1
+        self.outcomes[label] = self.outcomes.get(label, 0) + 1
+        per = self.by_ega.setdefault(ega, {})
+        per[label] = per.get(label, 0) + 1
+
+    def to_json(self) -> dict[str, Any]:
+        """The ``ega.run/1`` document."""
+        seconds = {"total": self.wall, **{s: self.timer.seconds.get(s, 0.0) for s in STAGES}}
+        seconds["perception"] = seconds.pop("perception")
+        outcomes = {k: self.outcomes.get(k, 0) for k in
+                    ("successful", "unstable", "collision", "unsuccessful", "aborted")}
+        return {
+            "format": "ega.run/1", "embodiment": self.config.embodiment,
+            "scene": self.config.scene, "seed": self.config.seed, "attempts": self.attempts,
+            "outcomes": outcomes, "by_ega": {str(k): v for k, v in sorted(self.by_ega.items())},
+            "objects": self.objects, "removed": self.removed, "truth": {"lifted": self.lifted},
+            "hypotheses": self.hypotheses, "captures": self.captures,
+            "stop_reason": self.stop_reason,
+            "seconds": {"total": self.wall, "perception": seconds["perception"],
+                        "hypotheses": seconds["hypotheses"] + seconds["ranking"],
+                        "filtering": seconds["filtering"], "execution": seconds["execution"]},
+            "memory": self.config.memory, "run_id": self.run_id,
+        }
+
+
+def surfaces_of(world: Any) -> list[SurfaceBox]:
+    """The world's work surfaces (floor plane, table boxes) as collision boxes."""
+    import mujoco
+
+    out: list[SurfaceBox] = []
+    m, d = world.model, world.data
+    for g in world.surface_geom_ids:
+        if m.geom_type[g] == mujoco.mjtGeom.mjGEOM_PLANE:
+            top = float(d.geom_xpos[g][2])
+            out.append(SurfaceBox((0.0, 0.0, top - FLOOR.size[2] / 2), FLOOR.size))
+        elif m.geom_type[g] == mujoco.mjtGeom.mjGEOM_BOX:
+            out.append(SurfaceBox(tuple(d.geom_xpos[g]), tuple(2 * m.geom_size[g])))
+    return out or [FLOOR]
+
+
+def nearest_object(world: Any, point: NDArray) -> str | None:
+    """Ground truth: the object whose bounding box is nearest to ``point`` [m] (None if none)."""
+    gaps = [float(np.linalg.norm(np.clip(point, *o.bounds()) - point)) for o in world.objects]
+    return world.objects[int(np.argmin(gaps))].name if gaps else None
+
+
+def _similar_to(grasps: Oppositions, tried: list[tuple[int, NDArray]], distance: float,
+                angle: float) -> NDArray[np.bool_]:
+    """(N,) grasps that repeat a tried (EGA, TCP) within ``distance`` [m] and ``angle`` [rad]."""
+    out = np.zeros(len(grasps), dtype=bool)
+    cos_max = math.cos(angle)
+    for ega, T in tried:
+        near = np.linalg.norm(grasps.position - T[:3, 3], axis=1) <= distance
+        aligned = grasps.approach @ T[:3, 2] >= cos_max
+        out |= (grasps.ega == ega) & near & aligned
+    return out
+
+
+class Exploration:
+    """One run of the behaviour (see the module docstring).
+
+    Args:
+        config: what to run.
+        resume: continue the last unfinished run in ``config.memory`` with this config.
+        progress: called after each attempt with (attempts done, budget, last label).
+        viewer: optional object with ``capture(world, primitives, grasps, filtered)`` and
+            ``attempt(grasp_index, result)`` methods (``ega run --viz``).
+    """
+
+    def __init__(self, config: RunConfig, resume: bool = False,
+                 progress: Callable[[int, int, str], None] | None = None,
+                 viewer: Any = None) -> None:
+        self.config, self.resume, self.progress, self.viewer = config, resume, progress, viewer
+
+    def run(self) -> RunSummary:
+        """Run until the budget is spent or nothing is left to try."""
+        from ega.execution import GraspExecutor, robot_world
+        from ega.memory import EpisodicMemory
+        from ega.plugins import get_plugin_manager, make_ranker
+        from ega.sim import load_scene
+
+        t_start = time.perf_counter()
+        cfg = self.config
+        manager = get_plugin_manager()
+        embodiment = manager.embodiments.get(cfg.embodiment).factory()
+        backend = manager.vision_backends.get(cfg.backend).factory()
+        if hasattr(backend, "with_seed"):
+            backend = backend.with_seed(cfg.seed)
+        ranker = make_ranker(cfg.ranker)
+        world, robot = robot_world(embodiment, load_scene(cfg.scene, seed=cfg.seed))
+        executor = GraspExecutor(robot)
+        rng = np.random.default_rng(cfg.seed)
+        memory = EpisodicMemory(cfg.memory)
+        run_id, tried = self._start(memory, world, embodiment)
+        summary = RunSummary(run_id, cfg, objects=len(world.objects))
+        self._replay_counts(memory, run_id, summary)
+        caps = embodiment.capabilities
+        ega_params = EgaParams(max_aperture=caps.max_aperture, pinch_aperture=caps.pinch_aperture,
+                               ega_types=frozenset(caps.ega_types))
+        filter_params = FilterParams(max_accepted=cfg.max_accepted,
+                                     approach_distance=caps.approach_distance,
+                                     planner=PlannerOptions(timeout=cfg.planner_timeout))
+        source = make_grasp_source(cfg.grasp_source, embodiment, ega_params, cfg.seed)
+        failures = 0
+        kinematics_at = getattr(embodiment, "kinematics_at", None) or (
+            lambda aperture: embodiment.kinematics)
+        surfaces = surfaces_of(world)
+        timer = summary.timer
+        try:
+            while summary.attempts < cfg.attempts:
+                with timer.stage("perception"):
+                    capture = world.capture()
+                    prims = backend.perceive(capture)
+                with timer.stage("hypotheses"):
+                    hyps = source.propose(capture, prims)
+                    grasps = hyps.grasps
+                    fresh = ~_similar_to(grasps, tried, cfg.repeat_distance, cfg.repeat_angle)
+                    grasps = grasps.take(fresh)
+                with timer.stage("ranking"):
+                    context = RankingContext(capture.calibration.left.position,
+                                             capture.calibration.left.optical_axis, rng)
+                    scores = np.asarray(ranker.score(grasps, context), dtype=float)
+                    order = rank(scores)
+                    grasps, scores = grasps.take(order), scores[order]
+                with timer.stage("filtering"):
+                    # the planning world holds only the primitives inside the region of
+                    # interest (paper §5.2): the robot's own edges would block every approach
+                    known = prims.position[in_box(prims.position, embodiment.workspace)]
+                    gf = GraspFilter(kinematics_at, embodiment.workspace, known,
+                                     surfaces, filter_params, reference=embodiment.home)
+                    filtered = gf.run(grasps, np.arange(len(grasps)), robot.q)
+                summary.hypotheses += len(grasps)
+                summary.captures += 1
+                hyp_ids = self._store_capture(memory, run_id, capture, prims, hyps, grasps,
+                                              scores, filtered, timer)
+                if self.viewer is not None:
+                    self.viewer.capture(world, prims, grasps, filtered)
+                if not filtered.accepted:
+                    summary.stop_reason = "nothing left to try: no hypothesis passed the filters"
+                    break
+                for k in filtered.accepted:
+                    aimed_at = nearest_object(world, grasps.position[k])
+                    with timer.stage("execution"):
+                        result = executor.execute(grasps.tcp[k], float(grasps.aperture[k]),
+                                                  int(grasps.sense[k]), filtered.paths[k])
+                    label = result.label.value
+                    truth = result.ground_truth
+                    memory.record_attempt(
+                        run_id, hyp_ids[k], label=label, reason=result.reason,
+                        truth={"lifted": truth.truth.value == "held",
+                               "object": truth.lifted_object, "nearest_object": aimed_at,
+                               **result.to_dict()["ground_truth"]},
+                        sensing={"apertures": result.apertures,
+                                 "ft_residual_max": result.to_dict()["ft_residual_max"]},
+                        timings={**result.timings, **{f"wall_{p}": s for p, s in
+                                                      result.wall.items()}},
+                        world_state=world.get_state())
+                    summary.count(label, int(grasps.ega[k]))
+                    summary.lifted += truth.truth.value == "held"
+                    summary.removed += bool(truth.in_drop_zone)
+                    if self.viewer is not None:
+                        self.viewer.attempt(k, result)
+                    if self.progress is not None:
+                        self.progress(summary.attempts, cfg.attempts, label)
+                    if label != "successful":
+                        tried.append((int(grasps.ega[k]), grasps.tcp[k]))
+                    failures = 0 if label == "successful" else failures + 1
+                    if label in SCENE_CHANGING or summary.attempts >= cfg.attempts or \
+                            0 < cfg.max_failures <= failures:
+                        break
+                if 0 < cfg.max_failures <= failures:
+                    summary.stop_reason = f"{failures} failures in a row"
+                    break
+            else:
+                summary.stop_reason = f"attempt budget of {cfg.attempts} spent"
+            memory.finish_run(run_id)
+        finally:
+            summary.wall = time.perf_counter() - t_start
+            memory.close()
+        return summary
+
+    # --- memory bookkeeping ----------------------------------------------------------------
+
+    def _start(self, memory: Any, world: Any, embodiment: Any
+               ) -> tuple[int, list[tuple[int, NDArray]]]:
+        """A new run, or the last unfinished one of this config with its world state."""
+        from ega.errors import EgaError
+
+        cfg = self.config
+        if self.resume:
+            runs = [r for r in memory.runs() if not r.finished]
+            if not runs:
+                raise EgaError(f"{cfg.memory}: no unfinished run to resume")
+            run = runs[-1]
+            stored = {k: run.config.get(k) for k in ("embodiment", "scene", "seed", "backend",
+                                                     "ranker")}
+            wanted = {k: getattr(cfg, k) for k in stored}
+            if stored != wanted:
+                raise EgaError(f"{cfg.memory}: the unfinished run {run.id} was {stored}, "
+                               f"not {wanted}")
+            state = memory.last_world_state(run.id)
+            if state is not None:
+                world.set_state(state)
+            tried = [(int(r["ega"]), r["tcp"]) for r in memory.tried(run.id)
+                     if r["label"] != "successful"]
+            return run.id, tried
+        return memory.start_run(
+            embodiment=cfg.embodiment, backend=cfg.backend, ranker=cfg.ranker, scene=cfg.scene,
+            seed=cfg.seed, attempt_budget=cfg.attempts, config=cfg.as_dict(),
+            versions=_versions()), []
+
+    def _replay_counts(self, memory: Any, run_id: int, summary: RunSummary) -> None:
+        for row in memory.attempts(run_id):
+            summary.count(row["label"], int(row["ega"]))
+            summary.lifted += row["truth_lifted"] == 1
+
+    def _store_capture(self, memory: Any, run_id: int, capture: Any, prims: Any, hyps: Any,
+                       grasps: Oppositions, scores: NDArray, filtered: Any,
+                       timer: StageTimer) -> list[int]:
+        from ega.features import grasp_features
+        from ega.io.primitives_file import primitives_to_dict
+
+        left = capture.calibration.left
+        features = grasp_features(grasps, left.position, left.optical_axis)
+        _, ids = memory.add_capture(
+            run_id, camera={"position": left.position, "optical_axis": left.optical_axis},
+            counts={**hyps.counts, "hypotheses": len(grasps)}, filter_counts=filtered.counts,
+            timings={**timer.seconds, **{f"filter_{k}": v for k, v in
+                                         filtered.timer.seconds.items()}},
+            grasps=grasps, scores=scores, features=features, verdicts=filtered.verdict,
+            primitives=primitives_to_dict(prims))
+        return ids
+
+
+def _versions() -> dict[str, str]:
+    import importlib.metadata as md
+
+    out = {}
+    for dist in ("ega-grasp", "numpy", "mujoco", "pin", "coal", "ompl", "opencv-python-headless"):
+        try:
+            out[dist] = md.version(dist)
+        except md.PackageNotFoundError:
+            out[dist] = "not installed"
+    return out
+

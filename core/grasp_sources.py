@@ -1,0 +1,147 @@
+"""Where a run's grasp candidates come from (``RunConfig.grasp_source``, ``ega bench``).
+
+A grasp source turns one capture and the vision backend's primitives into the embodiment's
+candidate grasps, with the counts stored beside the capture (``captures.counts``). The same
+ranker, filters, executor and memory then run on them, so baselines are compared in one
+harness:
+
+- ``ega`` — the paper's elementary grasping actions (DESIGN §3): primitives → similar contour
+  pairs → EGA 1–4 → ``embodiment.realise``.
+- ``antipodal`` — a non-EGA baseline (:mod:`ega.antipodal`): antipodal point pairs on a point
+  cloud; ``antipodal:left`` uses the left depth image instead of multi-view rays. Its grasps
+  carry ``ega = 0``; rank them with ``proposed`` to keep their antipodality order.
+
+Also registers the ranker ``proposed``: keep the grasp source's own order.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from typing import Any, Protocol, runtime_checkable
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ega.geometry.oppositions import Oppositions
+from ega.hookspecs import hookimpl
+from ega.params import EgaParams
+from ega.primitives import PrimitiveSet
+from ega.registry import Registry
+from ega.specs import Capture, RankerSpec, RankingContext
+
+GRASP_SOURCES: dict[str, str] = {
+    "ega": "the paper's EGA 1–4 from co-planar, co-coloured contour pairs",
+    "antipodal": "antipodal point pairs on a point cloud (non-EGA baseline; "
+                 "antipodal:left = depth image)",
+}
+"""Name → one-line summary."""
+
+
+@dataclass(frozen=True, eq=False)
+class Proposal:
+    """One capture's candidates.
+
+    Attributes:
+        grasps: the embodiment's grasps, in the source's order (best first where it has one).
+        counts: what the source counted (stored in ``captures.counts``; Table 2 for ``ega``).
+    """
+
+    grasps: Oppositions
+    counts: dict[str, int]
+
+
+@runtime_checkable
+class GraspSource(Protocol):
+    """Candidate grasps of one capture."""
+
+    name: str
+
+    def propose(self, capture: Capture, primitives: PrimitiveSet) -> Proposal:
+        """The embodiment's candidate grasps for ``capture``."""
+        ...
+
+
+@dataclass(eq=False)
+class EgaSource:
+    """The paper's hypotheses, realised by the embodiment."""
+
+    embodiment: Any
+    ega_params: EgaParams
+    name: str = "ega"
+
+    def propose(self, capture: Capture, primitives: PrimitiveSet) -> Proposal:
+        """EGA 1–4 of the primitives' similar contour pairs, realised for the hand."""
+        from ega.hypotheses import generate
+
+        hyps = generate(primitives, ega_params=self.ega_params)
+        return Proposal(self.embodiment.realise(hyps.oppositions), hyps.counts)
+
+
+@dataclass(eq=False)
+class AntipodalSource:
+    """Antipodal point-pair grasps (:mod:`ega.antipodal`), realised as closing grasps by the
+    embodiment and labelled ``ega = 0``."""
+
+    embodiment: Any
+    params: Any
+    rng: np.random.Generator
+    name: str = "antipodal"
+
+    def propose(self, capture: Capture, primitives: PrimitiveSet) -> Proposal:
+        """Grasps on the capture's point cloud inside the embodiment's workspace, best first."""
+        from ega.antipodal import NOT_EGA, antipodal_grasps, point_cloud
+
+        cloud = point_cloud(capture, self.embodiment.workspace, self.params)
+        caps = self.embodiment.capabilities
+        core, pairs = antipodal_grasps(cloud, caps.max_aperture, self.params, self.rng)
+        hand = self.embodiment.realise(core)
+        hand = Oppositions(**{**hand.__dict__, "ega": np.full(len(hand), NOT_EGA, np.int8)})
+        return Proposal(hand, {"points": len(cloud), "antipodal_pairs": pairs,
+                               "hypotheses": len(hand)})
+
+
+def make_grasp_source(value: str, embodiment: Any, ega_params: EgaParams,
+                      seed: int = 0) -> GraspSource:
+    """The grasp source a config value names: ``ega``, ``antipodal`` or ``antipodal:left``."""
+    from ega.errors import EgaError, UnknownNameError
+
+    name, _, argument = value.partition(":")
+    if name == "ega" and not argument:
+        return EgaSource(embodiment, ega_params)
+    if name == "antipodal":
+        from ega.antipodal import AntipodalParams
+
+        params = AntipodalParams()
+        if argument:
+            if argument not in ("left", "multi"):
+                raise EgaError(f"grasp source 'antipodal' takes 'left' or 'multi', got "
+                               f"{argument!r}")
+            params = replace(params, views=argument)
+        return AntipodalSource(embodiment, params, np.random.default_rng([seed, 7]))
+    raise UnknownNameError("grasp source", value, GRASP_SOURCES)
+
+
+@dataclass(frozen=True)
+class ProposedRanker:
+    """Keeps the grasp source's order (score = −index): for sources that rank themselves."""
+
+    name: str = "proposed"
+
+    def score(self, grasps: Oppositions, context: RankingContext) -> NDArray[np.float64]:
+        """(N,) −0, −1, −2, ...: the first proposed grasp first."""
+        return -np.arange(len(grasps), dtype=float)
+
+
+def _proposed(argument: str | None) -> ProposedRanker:
+    if argument:
+        from ega.errors import EgaError
+
+        raise EgaError(f"ranker 'proposed' takes no argument, got {argument!r}")
+    return ProposedRanker()
+
+
+@hookimpl
+def ega_register_rankers(register: Registry[RankerSpec]) -> None:
+    """The ``proposed`` ranker."""
+    register.add(RankerSpec("proposed", "the grasp source's own order (antipodal: best "
+                                        "antipodality first)", _proposed))

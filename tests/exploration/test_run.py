@@ -1,0 +1,153 @@
+"""`ega run` end to end (oracle backend, few attempts): memory, determinism, resume, recovery."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import sqlite3
+import subprocess
+import sys
+import time
+
+import pytest
+from click.testing import CliRunner
+
+from ega.cli import cli
+from ega.exploration import Exploration, RunConfig
+from ega.memory import EpisodicMemory
+
+EMBODIMENT = "rx60_parallel"
+
+
+def config(tmp_path, **kw) -> RunConfig:
+    base = dict(embodiment=EMBODIMENT, backend="oracle", attempts=3, seed=1,
+                memory=str(tmp_path / "m.db"))
+    return RunConfig(**{**base, **kw})
+
+
+def attempts_of(path) -> list[tuple]:
+    with EpisodicMemory(path) as memory:
+        return [(r["seq"], r["label"], r["ega"], r["tcp"]) for r in memory.attempts()]
+
+
+def test_short_run_fills_the_memory_and_counts_add_up(tmp_path):
+    summary = Exploration(config(tmp_path)).run()
+    assert summary.attempts == 3 and sum(summary.outcomes.values()) == 3
+    assert sum(sum(v.values()) for v in summary.by_ega.values()) == 3
+    with EpisodicMemory(tmp_path / "m.db") as memory:
+        [run] = memory.runs()
+        assert run.attempts == 3 and run.finished and run.captures == summary.captures
+        rows = memory.db.execute("SELECT filter_counts, counts FROM captures").fetchall()
+        for filter_counts, counts in rows:
+            f, c = json.loads(filter_counts), json.loads(counts)
+            verdicts = sum(v for k, v in f.items() if k != "hypotheses")
+            assert verdicts == f["hypotheses"] == c["hypotheses"]  # the funnel adds up
+        n_hyp = memory.db.execute("SELECT COUNT(*) FROM hypotheses").fetchone()[0]
+        assert n_hyp == summary.hypotheses
+        labels = {r["label"] for r in memory.attempts()}
+        assert labels <= {"successful", "unstable", "unsuccessful", "collision", "aborted"}
+
+
+def test_same_seed_same_run(tmp_path):
+    # separate processes: OMPL's random generator can be seeded once per process only
+    for name in ("a", "b"):
+        subprocess.run([sys.executable, "-m", "ega.cli", "run", "--embodiment", EMBODIMENT,
+                        "--backend", "oracle", "--attempts", "3", "--seed", "1", "--memory",
+                        str(tmp_path / f"{name}.db")], check=True, capture_output=True)
+    a, b = attempts_of(tmp_path / "a.db"), attempts_of(tmp_path / "b.db")
+    assert len(a) == 3 and a == b
+
+
+def test_run_cli_json(tmp_path):
+    result = CliRunner().invoke(cli, ["run", "--embodiment", EMBODIMENT, "--backend", "oracle",
+                                      "--attempts", "2", "--memory", str(tmp_path / "m.db"),
+                                      "--json"])
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.stdout)
+    assert data["format"] == "ega.run/1" and data["attempts"] == 2
+    assert set(data["outcomes"]) == {"successful", "unstable", "collision", "unsuccessful",
+                                     "aborted"}
+    assert set(data["seconds"]) == {"total", "perception", "hypotheses", "filtering",
+                                    "execution"}
+    assert data["objects"] >= 1 and data["hypotheses"] > 0
+
+
+def test_unknown_embodiment_is_one_line(tmp_path):
+    result = CliRunner().invoke(cli, ["run", "--embodiment", "nobot", "--memory",
+                                      str(tmp_path / "m.db")])
+    assert result.exit_code == 2 and "unknown embodiment 'nobot'; valid:" in result.stderr
+
+
+def test_kill_and_resume_loses_and_duplicates_nothing(tmp_path):
+    path = tmp_path / "m.db"
+    args = [sys.executable, "-m", "ega.cli", "run", "--embodiment", EMBODIMENT, "--backend",
+            "oracle", "--attempts", "6", "--seed", "1", "--memory", str(path)]
+    child = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                             env={**os.environ})
+    deadline = time.time() + 120
+    seen = 0
+    while seen < 2 and time.time() < deadline:
+        line = child.stderr.readline()
+        if line.startswith("attempt"):
+            seen = int(line.split()[1].split("/")[0])
+    os.kill(child.pid, signal.SIGKILL)
+    child.wait()
+    db = sqlite3.connect(path)
+    before = db.execute("SELECT COUNT(*) FROM attempts").fetchone()[0]
+    db.close()
+    assert 2 <= before < 6
+    done = subprocess.run([*args, "--resume", "--json"], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    total = json.loads(done.stdout)["attempts"]
+    rows = attempts_of(path)
+    assert before <= total <= 6 and len(rows) == total
+    assert [r[0] for r in rows] == list(range(total))  # no gap, no duplicate
+    with EpisodicMemory(path) as memory:
+        [run] = memory.runs()
+        assert run.finished and run.attempts == total
+    # what was stored before the kill is exactly what an uninterrupted run does
+    whole = tmp_path / "whole.db"
+    subprocess.run([*args[:-1], str(whole)], check=True, capture_output=True)
+    assert attempts_of(whole)[:before] == rows[:before]
+
+
+def test_resume_without_an_unfinished_run_is_an_error(tmp_path):
+    Exploration(config(tmp_path, attempts=1)).run()
+    from ega.errors import EgaError
+
+    with pytest.raises(EgaError, match="no unfinished run"):
+        Exploration(config(tmp_path, attempts=1), resume=True).run()
+
+
+def test_a_diverging_attempt_does_not_end_the_run(tmp_path, monkeypatch):
+    from ega.execution import executor as ex
+    from ega.execution.motion import Diverged
+
+    calls = {"n": 0}
+    original = ex.GraspExecutor._attempt
+
+    def flaky(self, *args, **kwargs):
+        calls["n"] += 1
+        if calls["n"] == 1:
+            raise Diverged("injected NaN in qacc")
+        return original(self, *args, **kwargs)
+
+    monkeypatch.setattr(ex.GraspExecutor, "_attempt", flaky)
+    summary = Exploration(config(tmp_path, attempts=2)).run()
+    assert summary.attempts == 2 and summary.outcomes.get("aborted", 0) >= 1
+    reasons = [r["reason"] for r in EpisodicMemory(tmp_path / "m.db").attempts()]
+    assert "diverged" in reasons[0]
+
+
+def test_planner_timeouts_and_no_ik_are_counted_not_fatal(tmp_path, monkeypatch):
+    from ega import filters
+    from ega.planning import PlanResult
+
+    monkeypatch.setattr(filters, "plan_path",
+                        lambda *a, **k: PlanResult(None, 0.0, "no path within 0.00 s"))
+    summary = Exploration(config(tmp_path, attempts=2)).run()
+    assert summary.attempts == 0 and "nothing left to try" in summary.stop_reason
+    with EpisodicMemory(tmp_path / "m.db") as memory:
+        f = json.loads(memory.db.execute("SELECT filter_counts FROM captures").fetchone()[0])
+    assert f["no_path"] >= 1 and f["accepted"] == 0
