@@ -1,0 +1,68 @@
+"""``python -m ega.viz.server``: meshcat's ZMQ/WebSocket bridge, bound to 127.0.0.1 only.
+
+meshcat 0.3.2's own server binds its web port on every interface (tornado's ``app.listen(port)``
+without an address) and outlives its parent. This one listens on 127.0.0.1 (web and ZMQ) and
+exits by itself when its parent process goes away (polled every 0.5 s), besides the parent's own
+clean-up (:class:`ega.viz.live.LiveServer`).
+
+Prints ``zmq_url=…`` and ``web_url=…`` on stdout, one line each, once it is listening.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from typing import Any
+
+HOST = "127.0.0.1"
+
+
+def make_bridge(web_port: int | None = None, zmq_port: int | None = None) -> Any:
+    """A meshcat ``ZMQWebSocketBridge`` whose web server listens on :data:`HOST` only
+    (``None`` ports: the first free one from meshcat's defaults 7000 / 6000)."""
+    from meshcat.servers.zmqserver import ZMQWebSocketBridge
+
+    class LocalBridge(ZMQWebSocketBridge):  # type: ignore[misc]
+        def make_app(self) -> Any:
+            app = super().make_app()
+            listen = app.listen
+
+            def listen_local(port: int, **kwargs: Any) -> Any:
+                return listen(port, address=HOST, **kwargs)
+
+            app.listen = listen_local
+            return app
+
+    zmq_url = None if zmq_port is None else f"tcp://{HOST}:{zmq_port}"
+    return LocalBridge(zmq_url=zmq_url, host=HOST, port=web_port)
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Run the bridge until killed or until ``--parent-pid`` is no longer our parent."""
+    parser = argparse.ArgumentParser(prog="python -m ega.viz.server", description=__doc__)
+    parser.add_argument("--web-port", type=int, default=None)
+    parser.add_argument("--zmq-port", type=int, default=None)
+    parser.add_argument("--parent-pid", type=int, default=None,
+                        help="exit when this process is no longer the parent")
+    args = parser.parse_args(argv)
+    import tornado.ioloop
+
+    bridge = make_bridge(args.web_port, args.zmq_port)
+    print(f"zmq_url={bridge.zmq_url}", flush=True)
+    print(f"web_url={bridge.web_url}", flush=True)
+    if args.parent_pid is not None:
+        def orphaned() -> None:
+            if os.getppid() != args.parent_pid:
+                os._exit(0)
+
+        tornado.ioloop.PeriodicCallback(orphaned, 500).start()
+    try:
+        bridge.run()
+    except KeyboardInterrupt:
+        pass
+    sys.exit(0)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,78 @@
+"""The viewer in a real browser: headless Chromium renders the static export (and the live
+server after a replay) and the library objects' colours show up in the pixels."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pytest
+
+from ega.plugins import get_plugin_manager
+from ega.viz import RunViewer
+from ega.viz.browser import find_chromium, screenshot
+
+pytestmark = pytest.mark.skipif(
+    find_chromium() is None,
+    reason="Chromium is not installed (apt-get install chromium; .ci/run installs it)")
+
+
+@pytest.fixture(scope="module")
+def viewer():
+    from ega.hypotheses import generate
+    from ega.sim import build_world, load_scene
+
+    world = build_world(load_scene("default"))  # red cup and can, green box, blue bowl
+    prims = get_plugin_manager().vision_backends.get("oracle").factory().perceive(
+        world.capture())
+    v = RunViewer(max_hypotheses=50)
+    v.capture(world, prims, generate(prims).oppositions)
+    world.close()
+    return v
+
+
+def rgb_of(png: Path) -> np.ndarray:
+    img = cv2.imread(str(png), cv2.IMREAD_COLOR)
+    assert img is not None, f"{png} is not an image"
+    return img[:, :, ::-1].astype(float) / 255.0
+
+
+def colour_fractions(img: np.ndarray) -> dict[str, float]:
+    """Fractions of pixels that are clearly red (the cup, the can), green (the box)."""
+    r, g, b = img[..., 0], img[..., 1], img[..., 2]
+    red = (r > 0.3) & (r > 2.5 * g) & (r > 2.5 * b)
+    green = (g > 0.25) & (g > 1.8 * r) & (g > 1.8 * b)
+    return {"red": float(red.mean()), "green": float(green.mean())}
+
+
+def assert_shows_the_scene(img: np.ndarray) -> None:
+    assert img.shape[:2] == (600, 800)
+    assert img.std() > 0.05, "the screenshot is blank"
+    assert len(np.unique((img * 15).astype(int).reshape(-1, 3), axis=0)) > 30
+    floor = np.abs(img - np.array([0.36, 0.37, 0.40])).max(axis=2) < 0.12
+    assert floor.mean() > 0.05, "no floor in the picture"
+    frac = colour_fractions(img)
+    assert frac["red"] > 0.002 and frac["green"] > 0.002, frac
+
+
+def test_static_export_renders_offline(viewer, tmp_path: Path) -> None:
+    page = viewer.save_html(tmp_path / "scene.html")
+    png = screenshot(page, tmp_path / "scene.png")
+    assert_shows_the_scene(rgb_of(png))
+
+
+def test_an_empty_page_has_no_object_colours(tmp_path: Path) -> None:
+    page = RunViewer().save_html(tmp_path / "empty.html")
+    img = rgb_of(screenshot(page, tmp_path / "empty.png"))
+    frac = colour_fractions(img)  # only meshcat's thin axes
+    assert frac["red"] < 5e-4 and frac["green"] < 5e-4, frac
+
+
+def test_live_server_shows_the_replayed_recording(viewer, tmp_path: Path) -> None:
+    from ega.viz import LiveServer
+
+    with LiveServer() as server:
+        assert viewer.recording.replay(server) == len(viewer.recording.packed_commands())
+        png = screenshot(server.web_url, tmp_path / "live.png")
+    assert_shows_the_scene(rgb_of(png))

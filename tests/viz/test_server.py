@@ -1,0 +1,152 @@
+"""The live server listens on 127.0.0.1 only and never outlives ``ega``."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import pytest
+
+from ega.viz import LiveServer
+
+LISTEN = "0A"
+
+
+def listening(port: int) -> set[str]:
+    """Local addresses (hex, as in /proc/net/tcp*) with a listening socket on ``port``."""
+    out: set[str] = set()
+    for table in ("/proc/net/tcp", "/proc/net/tcp6"):
+        try:
+            lines = Path(table).read_text().splitlines()[1:]
+        except OSError:
+            continue
+        for line in lines:
+            fields = line.split()
+            addr, hexport = fields[1].rsplit(":", 1)
+            if fields[3] == LISTEN and int(hexport, 16) == port:
+                out.add(addr)
+    return out
+
+
+def port_of(url: str) -> int:
+    return int(url.rsplit(":", 1)[1].split("/")[0])
+
+
+def gone(pid: int, within: float = 8.0) -> bool:
+    """True once ``pid`` no longer exists (or is a zombie nobody has reaped yet)."""
+    deadline = time.monotonic() + within
+    while time.monotonic() < deadline:
+        try:
+            state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+        except OSError:
+            return True
+        if state == "Z":
+            return True
+        time.sleep(0.1)
+    return False
+
+
+def children_running(parent: int, module: str = "ega.viz.server") -> list[int]:
+    pids = []
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            stat = (entry / "stat").read_text()
+            cmd = (entry / "cmdline").read_bytes().decode(errors="replace")
+        except OSError:
+            continue
+        if int(stat.rsplit(")", 1)[1].split()[1]) == parent and module in cmd:
+            pids.append(int(entry.name))
+    return pids
+
+
+pytestmark = pytest.mark.skipif(not Path("/proc/net/tcp").exists(), reason="needs Linux /proc")
+
+
+def test_web_and_zmq_ports_are_bound_to_localhost_only() -> None:
+    with LiveServer() as server:
+        web, zmq = port_of(server.web_url), port_of(server.zmq_url)
+        assert server.web_url.startswith("http://127.0.0.1:")
+        for port in (web, zmq):
+            assert listening(port) == {"0100007F"}, listening(port)  # 127.0.0.1, no 0.0.0.0/::
+        pid = server.pid
+    assert gone(pid)
+    assert listening(web) == set()
+
+
+def test_stop_is_idempotent_and_refuses_more_commands() -> None:
+    server = LiveServer()
+    server.stop()
+    server.stop()
+    assert not server.alive()
+    with pytest.raises(Exception, match="stopped"):
+        server.send_packed("set_property", "/Grid", b"")
+
+
+def start_view(tmp_path: Path) -> tuple[subprocess.Popen, int, str]:
+    """``ega view`` (live) on a one-object scene; returns it, its server's pid and the URL."""
+    proc = subprocess.Popen([sys.executable, "-m", "ega.cli", "view", "single:box_medium",
+                             "--max-hypotheses", "20"], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, cwd=tmp_path)
+    assert proc.stdout is not None
+    url = ""
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline:
+        line = proc.stdout.readline()
+        if not line:
+            break
+        if line.startswith("meshcat viewer: "):
+            url = line.split()[2]
+            break
+    assert url.startswith("http://127.0.0.1:"), (url, proc.stderr.read() if proc.poll() else "")
+    servers = children_running(proc.pid)
+    assert len(servers) == 1
+    return proc, servers[0], url
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+def test_ega_view_takes_its_server_down_on_ctrl_c_and_sigterm(tmp_path: Path, sig) -> None:
+    proc, server_pid, url = start_view(tmp_path)
+    assert listening(port_of(url)) == {"0100007F"}
+    proc.send_signal(sig)
+    proc.wait(15)
+    assert gone(server_pid), f"server {server_pid} survived {sig.name} of ega view"
+    if sig == signal.SIGINT:
+        assert proc.returncode == 0 and "stopped" in proc.stdout.read()
+    else:
+        assert proc.returncode == -signal.SIGTERM
+
+
+def test_server_exits_by_itself_when_its_parent_is_killed(tmp_path: Path) -> None:
+    script = textwrap.dedent("""
+        import time
+        from ega.viz import LiveServer
+        s = LiveServer()
+        print(s.pid, flush=True)
+        time.sleep(60)
+    """)
+    proc = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, text=True)
+    assert proc.stdout is not None
+    server_pid = int(proc.stdout.readline())
+    os.kill(proc.pid, signal.SIGKILL)  # no atexit, no handlers
+    proc.wait(10)
+    assert gone(server_pid, within=5.0)
+
+
+def test_exception_exit_stops_the_server() -> None:
+    script = textwrap.dedent("""
+        from ega.viz import LiveServer
+        s = LiveServer()
+        print(s.pid, flush=True)
+        raise RuntimeError("boom")
+    """)
+    proc = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                          timeout=60)
+    assert proc.returncode == 1 and "boom" in proc.stderr
+    assert gone(int(proc.stdout.split()[0]), within=3.0)
