@@ -1,0 +1,87 @@
+"""``ega bench PROTOCOL --embodiment NAME``: run a benchmark protocol, print GSR/DR/outcomes."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import click
+
+from ega.cli.base import echo_json
+
+OUTCOMES = ("successful", "unstable", "unsuccessful", "collision", "aborted")
+
+
+def _progress(summary: dict[str, Any], done: int, total: int) -> None:
+    o = summary["outcomes"]
+    what = summary.get("error") or (f"{summary['attempts']} attempts, {o['successful']} "
+                                    f"successful, removed {summary['removed']}/"
+                                    f"{summary['objects']}")
+    click.echo(f"round {done:>3}/{total} {summary['variant']:<16} {summary['scene']:<22} "
+               f"{what}", err=True)
+
+
+@click.command()
+@click.argument("protocol", type=click.Choice(["single", "complex", "pile", "packed"]))
+@click.option("--embodiment", required=True, help="Registered embodiment (ega embodiments).")
+@click.option("--rounds", type=click.IntRange(min=1), default=None,
+              help="Rounds (single: poses per object; complex: repetitions of the five "
+                   "scenes). Default: single 2, complex 1, pile/packed 5.")
+@click.option("--attempts", type=click.IntRange(min=1), default=None,
+              help="Attempt budget per round. Default: single 3, complex 30, pile/packed 15.")
+@click.option("--seed", type=int, default=0, show_default=True,
+              help="Bench seed; round r runs with seed 1000*seed + r.")
+@click.option("--workers", type=click.IntRange(min=1), default=1, show_default=True,
+              help="Rounds in parallel (each round always runs in a fresh process).")
+@click.option("--backend", default="oracle", show_default=True, help="Vision backend.")
+@click.option("--variant", default="ega+verticality", show_default=True,
+              help="ega+verticality, ega+random or antipodal.")
+@click.option("--compare", is_flag=True,
+              help="Run ega+verticality, ega+random and antipodal on the same rounds.")
+@click.option("--objects", default=None, help="single: comma-separated library objects.")
+@click.option("--out", "out_dir", default="ega-bench", show_default=True,
+              type=click.Path(file_okay=False), help="Bench directory (one memory per round).")
+@click.option("--json", "as_json", is_flag=True, help="Print the ega.bench/1 JSON.")
+def bench(protocol: str, embodiment: str, rounds: int | None, attempts: int | None, seed: int,
+          workers: int, backend: str, variant: str, compare: bool, objects: str | None,
+          out_dir: str, as_json: bool) -> None:
+    """Run PROTOCOL (single, complex, pile, packed): every round in a fresh process into its
+    own memory under --out; print grasp success rate (GSR), declutter rate (DR) and outcomes
+    per variant. `ega report OUT/PROTOCOL` gives the paper's tables of the same rounds."""
+    from ega.bench import VARIANTS, plan_rounds, run_bench
+    from ega.cli.base import warn_broken_plugins
+    from ega.plugins import get_plugin_manager
+
+    warn_broken_plugins()
+    get_plugin_manager().embodiments.get(embodiment)  # an unknown name fails before spawning
+    get_plugin_manager().vision_backends.get(backend)
+    variants = list(VARIANTS) if compare else [variant]
+    names = [o.strip() for o in objects.split(",") if o.strip()] if objects else None
+    jobs = plan_rounds(protocol, embodiment=embodiment, rounds=rounds, seed=seed,
+                       attempts=attempts, variants=variants, backend=backend, out=out_dir,
+                       objects=names)
+    click.echo(f"bench {protocol}: {len(jobs)} rounds, {workers} worker(s), into "
+               f"{out_dir}/{protocol}/", err=True)
+    doc = run_bench(jobs, workers=workers, out=out_dir, progress=_progress)
+    if as_json:
+        echo_json(doc)
+        return
+    click.echo(table(doc))
+
+
+def table(doc: dict[str, Any]) -> str:
+    """The bench's one table: a row per variant."""
+    head = (f"{'variant':<16}{'rounds':>7}{'attempts':>9}{'GSR':>7}{'GSR(s)':>8}{'DR':>7}"
+            + "".join(f"{o[:5]:>7}" for o in OUTCOMES) + f"{'att/min':>9}")
+    lines = [f"{doc['protocol']} on {doc['embodiment']} (backend {doc['backend']}); wall "
+             f"{doc['wall']:.0f} s with {doc['workers']} worker(s)", head, "-" * len(head)]
+    for name, m in doc["variants"].items():
+        lines.append(f"{name:<16}{m['rounds']:>7}{m['attempts']:>9}{100 * m['gsr']:>6.0f}%"
+                     f"{100 * m['gsr_sensed']:>7.0f}%{100 * m['dr']:>6.0f}%"
+                     + "".join(f"{m['outcomes'][o]:>7}" for o in OUTCOMES)
+                     + f"{m['attempts_per_min']:>9.1f}")
+        if m["errors"]:
+            lines.append(f"  {m['errors']} round(s) failed: see {doc['file']}")
+    lines.append("GSR: object held after the lift (ground truth) / attempts; GSR(s): sensed "
+                 "successful / attempts; DR: removed / placed (pooled over rounds)")
+    lines.append(f"memories and bench.json: {doc['file'].rsplit('/', 1)[0]}/")
+    return "\n".join(lines)
