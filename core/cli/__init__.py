@@ -20,13 +20,19 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "embodiments": ("ega.cli.plugins_cmd", "List the registered embodiments."),
     "backends": ("ega.cli.plugins_cmd", "List the registered vision backends."),
     "rankers": ("ega.cli.plugins_cmd", "List the registered grasp rankers."),
+    "grasp-test": ("ega.cli.grasp_test_cmd", "Grasp one known object from its geometry "
+                   "(embodiment smoke test)."),
     "hypotheses": ("ega.cli.hypotheses_cmd", "Grasp hypotheses of a primitives file, best first."),
     "learn": ("ega.cli.learn_cmd", "Train the grasp ranker on an episodic memory; evaluate it."),
+    "run": ("ega.cli.run_cmd", "Run the grasping behaviour on a scene; every attempt remembered."),
     "memory": ("ega.cli.memory_cmd", "Inspect an episodic-memory file (stats, CSV export)."),
+    "report": ("ega.cli.report_cmd", "The paper's tables (1-5) and plots from episodic memories."),
+    "bench": ("ega.cli.bench_cmd", "Benchmark protocols (single, complex, pile, packed)."),
     "calibrate": ("ega.cli.calibrate_cmd", "Stereo calibration from chessboard image pairs."),
     "perceive": ("ega.cli.perceive_cmd", "3D edge primitives of a scene, to a primitives file."),
     "objects": ("ega.cli.scene_cmd", "List the built-in simulated objects."),
     "scene": ("ega.cli.scene_cmd", "Show or render a simulated scene (file or preset)."),
+    "view": ("ega.cli.view_cmd", "Scene, primitives and hypotheses in meshcat (HTML or live)."),
 }
 """Every subcommand: the module holds a click command of the same name (``-`` → ``_``)."""
 
