@@ -58,14 +58,18 @@ class RobotVisual:
 
     @classmethod
     def of(cls, embodiment: Any) -> RobotVisual:
-        """The visual model of an embodiment with ``urdf_path``, ``arm_joints`` and
-        ``base_pose``."""
+        """The visual model of an embodiment with ``urdf_path``, ``arm_joints``, ``base_pose``
+        and (for ``package://`` meshes) ``package_dirs``, or its ``kinematics.package_dirs``."""
         for attr in ("urdf_path", "arm_joints"):
             if not hasattr(embodiment, attr):
                 raise EgaError(f"embodiment {getattr(embodiment, 'name', '?')!r} has no "
                                f"{attr}: cannot draw its robot")
+        dirs = getattr(embodiment, "package_dirs", None)
+        if dirs is None:
+            kin = embodiment.__dict__.get("kinematics")  # only if already built
+            dirs = getattr(kin, "package_dirs", ())
         return cls(embodiment.urdf_path, embodiment.arm_joints,
-                   getattr(embodiment, "base_pose", None))
+                   getattr(embodiment, "base_pose", None), package_dirs=list(dirs or ()))
 
     def full_configuration(self, q: ArrayLike,
                            other: Mapping[str, float] | None = None) -> NDArray[np.float64]:
