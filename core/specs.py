@@ -42,6 +42,13 @@ class GraspCapabilities:
     approach_distance: float
     symmetric: bool = True
 
+    def as_metadata(self) -> dict[str, Any]:
+        """Plain values for an :class:`EmbodimentSpec`'s ``metadata`` (listing without building
+        the embodiment)."""
+        return {"ega_types": sorted(self.ega_types), "max_aperture": self.max_aperture,
+                "pinch_aperture": self.pinch_aperture, "grasp_depth": self.grasp_depth,
+                "approach_distance": self.approach_distance, "symmetric": self.symmetric}
+
 
 @runtime_checkable
 class Embodiment(Protocol):

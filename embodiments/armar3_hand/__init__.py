@@ -21,14 +21,8 @@ def _factory() -> Armar3Hand:
 @hookimpl
 def ega_register_embodiments(register: Registry[EmbodimentSpec]) -> None:
     """Register ``armar3``."""
-    cap = CAPABILITIES
     register.add(EmbodimentSpec(NAME, SUMMARY, _factory, metadata={
-        "ega_types": sorted(cap.ega_types),
-        "max_aperture": cap.max_aperture,
-        "pinch_aperture": cap.pinch_aperture,
-        "grasp_depth": cap.grasp_depth,
-        "approach_distance": cap.approach_distance,
-        "symmetric": cap.symmetric,
+        **CAPABILITIES.as_metadata(),
         "dof": 7,
         "hand": "ARMAR-III five-finger hand (11 joints, 6 pneumatic actuators)",
     }))

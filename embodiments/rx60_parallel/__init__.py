@@ -21,14 +21,8 @@ def _factory() -> Rx60Parallel:
 @hookimpl
 def ega_register_embodiments(register: Registry[EmbodimentSpec]) -> None:
     """Register ``rx60_parallel``."""
-    cap = CAPABILITIES
     register.add(EmbodimentSpec(NAME, SUMMARY, _factory, metadata={
-        "ega_types": sorted(cap.ega_types),
-        "max_aperture": cap.max_aperture,
-        "pinch_aperture": cap.pinch_aperture,
-        "grasp_depth": cap.grasp_depth,
-        "approach_distance": cap.approach_distance,
-        "symmetric": cap.symmetric,
+        **CAPABILITIES.as_metadata(),
         "dof": 6,
         "hand": "Schunk PowerCube PG70 (2 jaws, 0–34 mm each)",
     }))

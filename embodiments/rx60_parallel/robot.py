@@ -172,10 +172,6 @@ class Rx60Parallel:
         inside-out (EGA 2) oppositions whose parents lie farther apart than the 68 mm opening;
         clips the apertures to [0, 0.068] m. ``source`` keeps the index of the core opposition.
         """
-        cap = self.capabilities
-        keep = np.isin(oppositions.ega, sorted(cap.ega_types))
-        around = np.isin(oppositions.ega, (1, 2))
-        keep &= ~around | (oppositions.parent_distance <= cap.max_aperture)
-        out = oppositions.take(np.flatnonzero(keep))
-        return Oppositions(**{**out.__dict__,
-                              "aperture": np.clip(out.aperture, 0.0, cap.max_aperture)})
+        from ega.virtual_fingers import parallel_gripper_grasps
+
+        return parallel_gripper_grasps(oppositions, self.capabilities)

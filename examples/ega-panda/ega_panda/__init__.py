@@ -28,14 +28,8 @@ def _factory() -> Panda:
 @hookimpl
 def ega_register_embodiments(register: Registry[EmbodimentSpec]) -> None:
     """Register ``panda``."""
-    cap = CAPABILITIES
     register.add(EmbodimentSpec(NAME, SUMMARY, _factory, metadata={
-        "ega_types": sorted(cap.ega_types),
-        "max_aperture": cap.max_aperture,
-        "pinch_aperture": cap.pinch_aperture,
-        "grasp_depth": cap.grasp_depth,
-        "approach_distance": cap.approach_distance,
-        "symmetric": cap.symmetric,
+        **CAPABILITIES.as_metadata(),
         "dof": 7,
         "hand": "Franka Hand (2 fingers, 0–40 mm each)",
         "model": "example-robot-data: panda_description/urdf/panda.urdf",
