@@ -13,6 +13,12 @@ class RelationParams:
 
     coplanarity_max_angle: float = math.radians(10.0)
     """β_max [rad]: primitives are co-planar when |cop| ≥ cos β_max."""
+    coplanarity_sigma_factor: float = 2.0
+    """k of the uncertainty-aware rule (notes §10.1): when the primitives carry
+    ``direction_sigma``, a pair is co-planar when β < max(β_max, min(k·σ_β, β_cap))."""
+    coplanarity_max_angle_uncertain: float = math.radians(25.0)
+    """β_cap [rad]: the uncertainty-aware rule never accepts a larger angle, however uncertain
+    the pair (a pair whose σ_β is that large carries no plane information)."""
     cocolour_min: float = 0.85
     """Primitives are co-colour when coc = 1 − d_c ≥ this (d_c the RGB distance / √3)."""
     contour_pass_fraction: float = 0.7

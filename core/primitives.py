@@ -29,6 +29,11 @@ class PrimitiveSet:
         contours: tuple of (K_i,) index arrays into the primitives, in order along the edge.
         camera_position: (3,) C [m], the (left) camera centre the colour sides refer to.
         pixel: (N, 2) (u, v) [px] of the left-image source, NaN where unknown.
+        direction_sigma: optional (N,) 1-σ angular uncertainty of Θ [rad] (a backend's
+            estimate, e.g. the largest standard deviation of its Θ covariance); ``None`` when
+            the backend gives none. Used by the uncertainty-aware co-planarity rule.
+        position_sigma: optional (N,) 1-σ uncertainty of X along its worst axis [m]; ``None``
+            when unknown.
     """
 
     position: FloatArray
@@ -40,11 +45,20 @@ class PrimitiveSet:
     contours: tuple[IntArray, ...]
     camera_position: FloatArray
     pixel: FloatArray | None = None
+    direction_sigma: FloatArray | None = None
+    position_sigma: FloatArray | None = None
 
     def __post_init__(self) -> None:
         n = len(self.position)
         pixel = np.full((n, 2), np.nan) if self.pixel is None else self.pixel
         object.__setattr__(self, "pixel", np.asarray(pixel, dtype=float).reshape(n, 2))
+        for name in ("direction_sigma", "position_sigma"):
+            value = getattr(self, name)
+            if value is not None:
+                value = np.asarray(value, dtype=float).reshape(n)
+                if not np.all(np.isfinite(value) & (value >= 0)):
+                    raise ValueError(f"{name} must be finite and non-negative")
+                object.__setattr__(self, name, value)
         for name, shape in (
             ("position", (n, 3)),
             ("direction", (n, 3)),
@@ -82,8 +96,11 @@ class PrimitiveSet:
         color_middle: NDArray | None = None,
         phase: NDArray | None = None,
         pixel: NDArray | None = None,
+        direction_sigma: NDArray | None = None,
+        position_sigma: NDArray | None = None,
     ) -> PrimitiveSet:
-        """Build a set, normalising directions; missing colours are mid-grey, phase 0."""
+        """Build a set, normalising directions; missing colours are mid-grey, phase 0;
+        sigmas [rad], [m] optional."""
         position = np.asarray(position, dtype=float).reshape(-1, 3)
         n = len(position)
         direction = np.asarray(direction, dtype=float).reshape(n, 3)
@@ -102,6 +119,8 @@ class PrimitiveSet:
             contours=tuple(np.asarray(c, dtype=np.int64) for c in contours),
             camera_position=np.asarray(camera_position, dtype=float),
             pixel=pixel,
+            direction_sigma=direction_sigma,
+            position_sigma=position_sigma,
         )
 
     def side_normals(self) -> FloatArray:
@@ -114,7 +133,8 @@ class PrimitiveSet:
         return np.divide(s, norm, out=np.zeros_like(s), where=norm > 1e-12)
 
     def transformed(self, T: NDArray) -> PrimitiveSet:
-        """The same set moved by the rigid motion ``T`` (4×4); colour sides are preserved."""
+        """The same set moved by the rigid motion ``T`` (4×4); colour sides and the (rotation
+        invariant) sigmas are preserved."""
         T = np.asarray(T, dtype=float)
         R, t = T[:3, :3], T[:3, 3]
         return PrimitiveSet(
@@ -127,4 +147,6 @@ class PrimitiveSet:
             contours=self.contours,
             camera_position=R @ self.camera_position + t,
             pixel=self.pixel,
+            direction_sigma=self.direction_sigma,
+            position_sigma=self.position_sigma,
         )

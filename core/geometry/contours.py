@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from ega.geometry.relations import coc, cop
+from ega.geometry.relations import coc, coplanar
 from ega.params import RelationParams
 from ega.primitives import PrimitiveSet
 
@@ -124,13 +124,14 @@ def contour_relations(prims: PrimitiveSet, params: RelationParams) -> ContourRel
     n_contours = prims.contour_count
     lengths = np.array([len(c) for c in prims.contours], dtype=np.int64)
     a, b, ca, cb = associate(prims, params)
-    value, ok = cop(prims, a, b)
-    coplanar = ok & (np.abs(value) >= params.cop_min)
+    is_coplanar, ok = coplanar(prims, a, b, params.coplanarity_max_angle,
+                               params.coplanarity_sigma_factor,
+                               params.coplanarity_max_angle_uncertain)
     cocolour = ok & (coc(prims, a, b) >= params.cocolour_min)
     key = np.minimum(ca, cb) * n_contours + np.maximum(ca, cb)
     size = max(n_contours * n_contours, 1)
     n_assoc = np.bincount(key, weights=ok, minlength=size)
-    n_cop = np.bincount(key, weights=coplanar, minlength=size)
+    n_cop = np.bincount(key, weights=is_coplanar, minlength=size)
     n_coc = np.bincount(key, weights=cocolour, minlength=size)
     seen = np.unique(key)
     pairs = np.stack([seen // max(n_contours, 1), seen % max(n_contours, 1)], axis=1)

@@ -36,6 +36,70 @@ def cop(
     return np.where(ok, rowdot(ni, nj), 0.0), ok
 
 
+def coplanarity_angle(value: NDArray) -> NDArray[np.float64]:
+    """β = arccos |cop| [rad]: the angle between the two primitives' planes (axial, in [0, π/2])."""
+    return np.arccos(np.clip(np.abs(np.asarray(value, dtype=float)), 0.0, 1.0))
+
+
+def coplanarity_sigma(
+    prims: PrimitiveSet, i: NDArray, j: NDArray, min_sin: float = 1e-3
+) -> NDArray[np.float64] | None:
+    """First-order 1-σ of β(Π_i, Π_j) [rad] from the primitives' sigmas; ``None`` without
+    ``direction_sigma``.
+
+    With α_k the angle between Θ_k and V_ij (d = |V_ij|): tilting Θ_k out of its plane by ε
+    tilts n̂_k by ε / sin α_k; moving X_j − X_i out of the plane by δ changes β by
+    δ·|cot α_i − cot α_j| / d (zero for parallel edges, whose two planes always coincide). So
+
+        σ_β² = (σ_Θ,i / sin α_i)² + (σ_Θ,j / sin α_j)² + (σ_X,i² + σ_X,j²)(cot α_i − cot α_j)² / d²
+
+    (position terms only when ``position_sigma`` is given). ``sin α`` is floored at ``min_sin``
+    (degenerate pairs are masked by :func:`cop` anyway).
+    """
+    if prims.direction_sigma is None:
+        return None
+    v = prims.position[j] - prims.position[i]
+    d = np.linalg.norm(v, axis=1)
+    vhat = v / np.maximum(d, 1e-12)[:, None]
+    cos_i = np.clip(np.abs(rowdot(prims.direction[i], vhat)), 0.0, 1.0)
+    cos_j = np.clip(np.abs(rowdot(prims.direction[j], vhat)), 0.0, 1.0)
+    sin_i = np.maximum(np.sqrt(1.0 - cos_i**2), min_sin)
+    sin_j = np.maximum(np.sqrt(1.0 - cos_j**2), min_sin)
+    sd = prims.direction_sigma
+    var = (sd[i] / sin_i) ** 2 + (sd[j] / sin_j) ** 2
+    if prims.position_sigma is not None:
+        sp = prims.position_sigma
+        # cot of the axial angles; the sign of Θ does not matter for parallel-edge cancellation
+        # once both are measured against the same V: use the signed cosines
+        ci = rowdot(prims.direction[i], vhat)
+        cj = rowdot(prims.direction[j], vhat)
+        ni = np.cross(prims.direction[i], vhat)
+        nj = np.cross(prims.direction[j], vhat)
+        same = rowdot(ni, nj) >= 0  # orient Θ_j like Θ_i (as eq. 1 does)
+        cj = np.where(same, cj, -cj)
+        cot_diff = ci / sin_i - cj / sin_j
+        var = var + (sp[i] ** 2 + sp[j] ** 2) * cot_diff**2 / np.maximum(d, 1e-12) ** 2
+    return np.sqrt(var)
+
+
+def coplanar(
+    prims: PrimitiveSet, i: NDArray, j: NDArray, max_angle: float, sigma_factor: float,
+    max_angle_uncertain: float,
+) -> tuple[NDArray[np.bool_], NDArray[np.bool_]]:
+    """Co-planarity test of the pairs (i, j): (co-planar, non-degenerate) masks.
+
+    Without ``direction_sigma``: β < ``max_angle`` (|cop| ≥ cos β_max). With it, the
+    uncertainty-aware rule of notes §10.1: β < max(β_max, min(k·σ_β, β_cap)), k =
+    ``sigma_factor``, β_cap = ``max_angle_uncertain`` [rad], σ_β from :func:`coplanarity_sigma`.
+    """
+    value, ok = cop(prims, i, j)
+    sigma = coplanarity_sigma(prims, i, j)
+    if sigma is None:
+        return ok & (np.abs(value) >= np.cos(max_angle)), ok
+    limit = np.maximum(max_angle, np.minimum(sigma_factor * sigma, max_angle_uncertain))
+    return ok & (coplanarity_angle(value) <= limit), ok
+
+
 def facing_colours(prims: PrimitiveSet, i: NDArray, j: NDArray) -> NDArray[np.float64]:
     """Colour of the side of Π_i that faces Π_j: ``color_left`` when s_i·(X_j − X_i) > 0.
 

@@ -2,7 +2,9 @@
 
 Positions in metres in the world frame; ``direction`` any non-zero vector (normalised on read);
 colours RGB in [0, 1]; ``pixel`` the optional (u, v) of the left-image source. ``color_left`` is
-the colour on the side s = normalize((C − X) × direction), C = ``camera.position``.
+the colour on the side s = normalize((C − X) × direction), C = ``camera.position``. The optional
+``direction_sigma`` [rad] and ``position_sigma`` [m] are a backend's 1-σ uncertainties; a file
+gives them for every primitive or for none (then the set has ``None``).
 """
 
 from __future__ import annotations
@@ -61,6 +63,8 @@ def primitives_from_dict(data: dict[str, Any], source: str = "<primitives>") -> 
     if with_pixel:
         pixel[with_pixel] = vectors(source, [items[k] for k in with_pixel], "pixel", "primitives",
                                     2)
+    sigmas = {name: _optional_sigma(source, items, name)
+              for name in ("direction_sigma", "position_sigma")}
     contours = data.get("contours", [])
     if not isinstance(contours, list):
         raise InputError(source, "contours", "expected a list of lists of primitive indices")
@@ -85,7 +89,26 @@ def primitives_from_dict(data: dict[str, Any], source: str = "<primitives>") -> 
         contours=tuple(checked),
         camera_position=camera_position,
         pixel=pixel,
+        **sigmas,
     )
+
+
+def _optional_sigma(source: str, items: list[Any], name: str) -> np.ndarray | None:
+    """The per-primitive non-negative number ``name``: on every primitive or on none."""
+    given = [isinstance(p, dict) and name in p for p in items]
+    if not any(given):
+        return None
+    if not all(given):
+        k = given.index(False)
+        raise InputError(source, f"primitives[{k}].{name}",
+                         "missing; give it for every primitive or for none")
+    out = np.array([number(source, p[name], f"primitives[{k}].{name}")
+                    for k, p in enumerate(items)], dtype=float)
+    bad = np.flatnonzero(out < 0)
+    if len(bad):
+        raise InputError(source, f"primitives[{bad[0]}].{name}",
+                         f"expected a non-negative number, got {out[bad[0]]}")
+    return out
 
 
 def primitives_to_dict(prims: PrimitiveSet) -> dict[str, Any]:
@@ -102,6 +125,10 @@ def primitives_to_dict(prims: PrimitiveSet) -> dict[str, Any]:
         }
         if np.all(np.isfinite(prims.pixel[k])):
             item["pixel"] = prims.pixel[k].tolist()
+        if prims.direction_sigma is not None:
+            item["direction_sigma"] = float(prims.direction_sigma[k])
+        if prims.position_sigma is not None:
+            item["position_sigma"] = float(prims.position_sigma[k])
         items.append(item)
     return {
         "format": FORMAT,

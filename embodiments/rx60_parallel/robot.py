@@ -147,6 +147,7 @@ class Rx60Parallel:
     workspace: NDArray[np.float64] = field(default_factory=lambda: WORKSPACE.copy())
     gripper: GripperInterface = field(default_factory=GripperInterface)
     mujoco: MujocoNames = field(default_factory=MujocoNames)
+    _by_aperture: dict[float, Kinematics] = field(default_factory=dict, repr=False)
 
     @cached_property
     def kinematics(self) -> Kinematics:
@@ -156,6 +157,24 @@ class Rx60Parallel:
 
         return Kinematics(self.urdf_path, tcp_frame=self.tcp_frame, arm_joints=self.arm_joints,
                           base_pose=self.base_pose)
+
+    def kinematics_at(self, aperture: float) -> Kinematics:
+        """The arm with the PG70 opened to ``aperture`` [m] (each jaw at half of it, clipped to
+        the stroke), for collision checking the tool as it will be preshaped; the TCP is the
+        same for every aperture. Cached per aperture rounded to 1 mm.
+
+        Without it the collision filter saw the jaws closed at the TCP, so the edge an EGA 3 or
+        4 straddles (and anything between open fingers) was always a tool collision.
+        """
+        from ega.kinematics import Kinematics
+
+        g = self.gripper
+        key = round(float(np.clip(aperture, g.closed_aperture, g.open_aperture)), 3)
+        if key not in self._by_aperture:
+            self._by_aperture[key] = Kinematics(
+                self.urdf_path, tcp_frame=self.tcp_frame, arm_joints=self.arm_joints,
+                base_pose=self.base_pose, locked={j: key / 2 for j in g.jaw_joints})
+        return self._by_aperture[key]
 
     def simulation(self) -> SimulationInterface:
         """The robot in MuJoCo (:class:`ega.sim_embodiment.SimulationInterface`): attached at

@@ -3,8 +3,9 @@
 The robot stands at its ``base_pose`` beside the workspace; the arm is position controlled
 (the executor keeps every motion within the manual's joint speeds) and the PG70 closes or
 opens with the constant 40 N per jaw of :mod:`params` (its control aims 20 mm past the stroke).
-The stereo rig stands fixed beside the robot, looking at the workspace over the robot's
-shoulder, as in the paper's Fig. 8. ``mujoco`` is imported only when this module is used.
+The stereo rig stands fixed beside the robot and in front of it, looking down obliquely at the
+floor of the workspace, as in the paper's Fig. 8 (the robot appears in the top-left corner of
+the left image, as in its Fig. 11 and 14). ``mujoco`` is imported only when this module is used.
 """
 
 from __future__ import annotations
@@ -30,10 +31,20 @@ DROP_POINT = (0.10, 0.45, 0.20)
 DROP_ZONE = np.array([[-0.05, 0.30, -0.01], [0.25, 0.60, 0.15]])
 """World box the released object should land in [m]."""
 
-RIG_POSITION = (0.42, -0.68, 0.72)
-"""Centre of the stereo rig: fixed beside the robot, 0.7 m from the workspace [m]."""
-RIG_LOOK_AT = (0.46, 0.02, 0.0)
-"""The point the rig looks at: the middle of the workspace [m]."""
+RIG_POSITION = (0.60, -0.40, 0.55)
+"""Centre of the stereo rig: beside the workspace on the robot's right, 0.68 m from its centre,
+looking down at 53° [m]. Measured (``ega run`` funnel, stereo, default + complex-1..5): the
+former pose (0.42, −0.68, 0.72), 1.0 m away and square to the workspace, showed the region of
+interest in 290 × 370 px of 1024 × 768 and the box tops' world-x edges parallel to the rows
+(lost to edge stereo), and gave 0 accepted hypotheses; this oblique pose frames the region of
+interest (u 273–830, v 82–691 px) and sees edges along both world axes at 20–70° to the rows."""
+RIG_LOOK_AT = (0.43, 0.0, 0.03)
+"""The point the rig looks at: the middle of the region of interest, 3 cm up [m]."""
+RIG_SIZE = (1024, 768)
+"""Image size [px]: the Bumblebee2's 1024 × 768 mode. At 640 × 480 a cup's rim is 4–6 primitives
+per side at this distance and breaks into contours too short to be associated."""
+RIG_FOCAL = 864.0
+"""Focal length [px]: the same 61° horizontal field of view as 540 px at 640 × 480."""
 
 
 def drop_tcp() -> NDArray[np.float64]:
@@ -108,4 +119,5 @@ def simulation_interface(robot: Rx60Parallel) -> SimulationInterface:
         torque_sensor=names.torque_sensor, tool_bodies=tuple(names.tool_bodies),
         tool_mass=mass, tool_com=np.asarray(com), drop_tcp=drop_tcp(),
         drop_zone=DROP_ZONE.copy(),
-        rig=RigConfig(position=RIG_POSITION, look_at=RIG_LOOK_AT))
+        rig=RigConfig(position=RIG_POSITION, look_at=RIG_LOOK_AT, width=RIG_SIZE[0],
+                      height=RIG_SIZE[1], focal=RIG_FOCAL))

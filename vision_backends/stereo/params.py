@@ -110,10 +110,16 @@ class ReconParams:
     propose 5°, but the planes of an edge at image angle α from the rows meet at only about
     (B/Z)·sin α — under 7° even for a vertical edge at 1 m with B = 0.12 m — so 5° would
     discard most of the scene; ill-conditioned edges are removed by ``min_epipolar_angle``."""
-    sigma_perpendicular: float = 0.4
-    """σ_x⊥ of a 2D primitive's position across the edge [px] (input of the covariance)."""
-    sigma_theta: float = math.radians(3.0)
-    """σ_θ of a 2D primitive's orientation [rad] (input of the covariance)."""
+    sigma_perpendicular: float = 0.2
+    """σ_x⊥ of a 2D primitive's position across the edge [px] (input of the covariance). The
+    notes propose 0.4 px; with 0.2 px the median 3D position error is ≈ 0.4 σ along the worst
+    axis on the simulator scenes (default, complex-1, complex-3 from the rx60 rig)."""
+    sigma_theta: float = math.radians(1.0)
+    """σ_θ of a 2D primitive's orientation [rad] (input of the covariance). The notes propose
+    3°, which made the reported σ_Θ about 3× the actual errors; with 1° the median of
+    (orientation error / σ_Θ) is 0.6–0.7, that of |N(0, 1)|, on the same scenes (the tail is
+    heavier: corners, silhouettes and mismatches). σ_Θ feeds ``direction_sigma`` and hence the
+    uncertainty-aware co-planarity rule."""
 
 
 @dataclass(frozen=True)

@@ -59,6 +59,14 @@ class StereoResult:
     seconds: dict[str, float]
 
 
+def largest_sigma(cov: NDArray[np.float64]) -> NDArray[np.float64]:
+    """(M,) √ of the largest eigenvalue of each (3, 3) covariance: the 1-σ along its worst
+    axis ([rad] for a unit direction's Σ_Θ, [m] for Σ_X)."""
+    if len(cov) == 0:
+        return np.zeros(0)
+    return np.sqrt(np.maximum(np.linalg.eigvalsh(cov)[:, -1], 0.0))
+
+
 def _as_rgb(image: NDArray | None, name: str) -> NDArray[np.uint8]:
     if image is None:
         raise EgaError(f"the stereo backend needs both images; the capture has no {name} image")
@@ -140,7 +148,8 @@ class StereoBackend:
                 position=X, direction=D, phase=rec.phase, color_left=rec.color_left,
                 color_middle=rec.color_middle, color_right=rec.color_right,
                 contours=tuple(contours), camera_position=rect.T_world_left[:3, 3].copy(),
-                pixel=pixel)
+                pixel=pixel, direction_sigma=largest_sigma(rec.direction_cov),
+                position_sigma=largest_sigma(cov))
         return StereoResult(prims, pl, pr, matches, rec, cov, links, rect, dict(timer.seconds))
 
     def perceive_debug(self, capture: Capture, timer: StageTimer | None = None
