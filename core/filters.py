@@ -1,6 +1,7 @@
 """The filters of the paper's Table 1, in its order: region of interest → reachable (IK at the
-grasp and the approach pose) → tool collision-free at both poses → a collision-free path from the
-current configuration. Hypotheses are taken best first until ``max_accepted`` pass.
+grasp and the approach pose, and along the straight approach between them) → tool
+collision-free at both poses → a collision-free path from the current configuration.
+Hypotheses are taken best first until ``max_accepted`` pass.
 
 Embodiment-agnostic: the arm comes as a :class:`~ega.kinematics.Kinematics` per hand opening
 (``kinematics_at(aperture)``, so the tool is checked opened as it will be), the region of interest
@@ -38,7 +39,14 @@ class FilterParams:
     """Edge of the cubes standing for the reconstructed primitives [m]."""
     aperture_step: float = 0.005
     """Hand openings are rounded to this for the collision models (one model per step) [m]."""
+    ik_attempts: int = 6
+    """IK starts per pose (the seed, then random restarts): the filter only needs to know
+    whether a pose is reachable, and an unreachable one costs every attempt."""
     planner: PlannerOptions = field(default_factory=PlannerOptions)
+    straight_approach: bool = True
+    """Reachable also means the straight approach (approach pose → grasp pose along Z_TCP)
+    has an IK solution at every waypoint, as the executor moves it; a hand whose wrist allows
+    only a narrow window of orientations often reaches both poses but not the line between."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -135,14 +143,19 @@ class GraspFilter:
             kin = world.kinematics
             T = grasps.tcp[k]
             with timer.stage("reachable"):
-                first = kin.ik(approach_pose(T, self.params.approach_distance), seed=q_current)
-                second = kin.ik(T, seed=first.q) if first.success else first
-            if not (first.success and second.success):
+                tries = self.params.ik_attempts
+                first = kin.ik(approach_pose(T, self.params.approach_distance), seed=q_current,
+                               max_attempts=tries)
+                second = kin.ik(T, seed=first.q, max_attempts=tries) if first.success else first
+                q_end = second.q if second.success else None
+                if first.success and q_end is not None and self.params.straight_approach:
+                    q_end = _straight_end(kin, first.q, T)
+            if not (first.success and q_end is not None):
                 verdict[k] = UNREACHABLE
                 continue
-            q_app[k], q_grasp[k] = first.q, second.q
+            q_app[k], q_grasp[k] = first.q, q_end
             with timer.stage("tool_collision"):
-                hit = world.tool_in_collision(first.q) or world.tool_in_collision(second.q)
+                hit = world.tool_in_collision(first.q) or world.tool_in_collision(q_end)
             if hit:
                 verdict[k] = TOOL_COLLISION
                 continue
@@ -156,3 +169,12 @@ class GraspFilter:
             paths[int(k)] = plan.path  # type: ignore[assignment]
             accepted.append(int(k))
         return FilterResult(verdict.astype(str), q_app, q_grasp, paths, accepted, timer)
+
+
+def _straight_end(kin: Kinematics, q_approach: NDArray, T: NDArray) -> NDArray | None:
+    """The grasp configuration at the end of the straight approach from ``q_approach`` to the
+    TCP pose ``T`` (IK per waypoint, as executed), or None when a waypoint has none."""
+    from ega.execution.trajectory import cartesian_path
+
+    path = cartesian_path(kin, q_approach, T)
+    return None if path is None else path[-1]
