@@ -29,6 +29,7 @@ from ega.grasp_sources import make_grasp_source
 from ega.params import EgaParams
 from ega.planning import PlannerOptions
 from ega.rankers import rank
+from ega.sim_embodiment import kinematics_at
 from ega.specs import RankingContext
 from ega.timing import StageTimer
 
@@ -58,6 +59,9 @@ class RunConfig:
     max_failures: int = 0
     """End the run after this many sensed non-successful attempts in a row (0: never; VGN's
     clutter-removal rounds use 2)."""
+    free_gripper: bool = False
+    """Float the embodiment's hand without its arm (:class:`ega.free_hand.FreeHand`), as VGN
+    simulates its gripper."""
 
     def as_dict(self) -> dict[str, Any]:
         """Plain values for the memory."""
@@ -163,17 +167,20 @@ class Exploration:
         from ega.execution import GraspExecutor, robot_world
         from ega.memory import EpisodicMemory
         from ega.plugins import get_plugin_manager, make_ranker
-        from ega.sim import load_scene
 
         t_start = time.perf_counter()
         cfg = self.config
         manager = get_plugin_manager()
         embodiment = manager.embodiments.get(cfg.embodiment).factory()
+        if cfg.free_gripper:
+            from ega.free_hand import FreeHand
+
+            embodiment = FreeHand(embodiment)
         backend = manager.vision_backends.get(cfg.backend).factory()
         if hasattr(backend, "with_seed"):
             backend = backend.with_seed(cfg.seed)
         ranker = make_ranker(cfg.ranker)
-        world, robot = robot_world(embodiment, load_scene(cfg.scene, seed=cfg.seed))
+        world, robot = robot_world(embodiment, cfg.scene, seed=cfg.seed)
         executor = GraspExecutor(robot)
         rng = np.random.default_rng(cfg.seed)
         memory = EpisodicMemory(cfg.memory)
@@ -188,8 +195,7 @@ class Exploration:
                                      planner=PlannerOptions(timeout=cfg.planner_timeout))
         source = make_grasp_source(cfg.grasp_source, embodiment, ega_params, cfg.seed)
         failures = 0
-        kinematics_at = getattr(embodiment, "kinematics_at", None) or (
-            lambda aperture: embodiment.kinematics)
+        kin_at = kinematics_at(embodiment)
         surfaces = surfaces_of(world)
         timer = summary.timer
         try:
@@ -212,7 +218,7 @@ class Exploration:
                     # the planning world holds only the primitives inside the region of
                     # interest (paper §5.2): the robot's own edges would block every approach
                     known = prims.position[in_box(prims.position, embodiment.workspace)]
-                    gf = GraspFilter(kinematics_at, embodiment.workspace, known,
+                    gf = GraspFilter(kin_at, embodiment.workspace, known,
                                      surfaces, filter_params, reference=embodiment.home)
                     filtered = gf.run(grasps, np.arange(len(grasps)), robot.q)
                 summary.hypotheses += len(grasps)
@@ -280,6 +286,7 @@ class Exploration:
             run = runs[-1]
             stored = {k: run.config.get(k) for k in ("embodiment", "scene", "seed", "backend",
                                                      "ranker")}
+            stored["free_gripper"] = bool(run.config.get("free_gripper", False))
             wanted = {k: getattr(cfg, k) for k in stored}
             if stored != wanted:
                 raise EgaError(f"{cfg.memory}: the unfinished run {run.id} was {stored}, "

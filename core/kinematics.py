@@ -115,6 +115,17 @@ class Kinematics:
         return self.model.nq
 
     @property
+    def locked_positions(self) -> dict[str, float]:
+        """Positions of the locked (non-arm) one-coordinate joints, by name [rad or m]."""
+        full = self.full_model
+        out = {}
+        for i in range(1, full.njoints):
+            name, joint = full.names[i], full.joints[i]
+            if name not in self.arm_joints and joint.nq == 1:
+                out[name] = float(self._q_ref_full[joint.idx_q])
+        return out
+
+    @property
     def joint_limits(self) -> NDArray[np.float64]:
         """(n, 2) lower and upper joint limits [rad]."""
         return np.stack([self.lower, self.upper], axis=1)

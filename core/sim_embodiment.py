@@ -32,9 +32,11 @@ from numpy.typing import NDArray
 from ega.specs import Embodiment
 
 if TYPE_CHECKING:
+    from ega.execution.ftmonitor import CollisionThresholds
     from ega.kinematics import Kinematics
     from ega.sim.builder import RobotAttachment
     from ega.sim.rig import RigConfig
+    from ega.sim.scene import TableConfig, Workspace
 
 
 @dataclass(frozen=True)
@@ -87,6 +89,13 @@ class SimulationInterface:
         drop_tcp: (4, 4) TCP pose above the drop zone, where grasped objects are released.
         drop_zone: (2, 3) world box [min, max] where released objects should land [m].
         rig: the embodiment's own stereo rig, or None for the world's default.
+        table: the work surface the robot stands at (a counter), or None for the scene's own
+            (the floor or the scene file's table). When given it replaces the scene's table.
+        placement: where scene objects go on the work surface (x, y ranges [m]), or None for
+            where the scene puts them. Presets draw their objects inside it; a resolved scene
+            placed elsewhere is translated so its workspace centre lands on this one's.
+        ft_thresholds: the wrist F/T collision thresholds calibrated for this robot, or None
+            for :data:`ega.execution.ftmonitor.DEFAULT_THRESHOLDS`.
     """
 
     attachment: RobotAttachment
@@ -103,6 +112,9 @@ class SimulationInterface:
     drop_tcp: NDArray[np.float64] = field(default_factory=lambda: np.eye(4))
     drop_zone: NDArray[np.float64] = field(default_factory=lambda: np.zeros((2, 3)))
     rig: RigConfig | None = None
+    table: TableConfig | None = None
+    placement: Workspace | None = None
+    ft_thresholds: CollisionThresholds | None = None
 
     @property
     def prefix(self) -> str:
@@ -121,6 +133,13 @@ class SimulatedEmbodiment(Embodiment, Protocol):
         urdf_path, mjcf_path: the model files.
         tcp_frame: the TCP frame's name in the URDF.
         workspace: (2, 3) world box where objects may lie [m].
+
+    Optional member (not required, so embodiments written before it still conform):
+
+    - ``kinematics_at(aperture: float) -> Kinematics`` — the arm with the hand preshaped to
+      ``aperture`` [m], for collision checking the tool as it will be opened (the TCP is the
+      same for every aperture). Without it :func:`kinematics_at` falls back to
+      :attr:`kinematics` for every aperture. Read it through :func:`kinematics_at`.
     """
 
     kinematics: Kinematics
@@ -132,6 +151,15 @@ class SimulatedEmbodiment(Embodiment, Protocol):
     def simulation(self) -> SimulationInterface:
         """The robot's MuJoCo binding (a new attachment each call)."""
         ...
+
+
+def kinematics_at(embodiment: SimulatedEmbodiment) -> Callable[[float], Kinematics]:
+    """``aperture [m] -> Kinematics``: the embodiment's own ``kinematics_at`` when it has one,
+    else its :attr:`~SimulatedEmbodiment.kinematics` for every aperture."""
+    own = getattr(embodiment, "kinematics_at", None)
+    if callable(own):
+        return own  # type: ignore[no-any-return]
+    return lambda aperture: embodiment.kinematics
 
 
 def require_simulated(embodiment: object) -> SimulatedEmbodiment:

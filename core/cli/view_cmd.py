@@ -125,13 +125,14 @@ def _show_scene(viewer: Any, spec: str, hand: Any, manager: Any, backend_name: s
     backend = manager.vision_backends.get(backend_name).factory()
     if seed is not None and hasattr(backend, "with_seed"):
         backend = backend.with_seed(seed)
-    scene_def = load_scene(spec, seed=seed)
     robot = None
     if hand is not None:
         from ega.execution.robot import robot_world
 
-        world, robot = robot_world(hand, scene_def)
+        world, robot = robot_world(hand, spec, seed=seed)
+        scene_def = world.scene
     else:
+        scene_def = load_scene(spec, seed=seed)
         world = build_world(scene_def)
     capture = world.capture()
     prims = backend.perceive(capture)
@@ -146,12 +147,12 @@ def _show_scene(viewer: Any, spec: str, hand: Any, manager: Any, backend_name: s
     if hand is not None and robot is not None:
         from ega.exploration import surfaces_of
         from ega.filters import FilterParams, GraspFilter
+        from ega.sim_embodiment import kinematics_at
 
-        kinematics_at = getattr(hand, "kinematics_at", None) or (lambda _a: hand.kinematics)
         params = FilterParams(approach_distance=hand.capabilities.approach_distance)
-        filtered = GraspFilter(kinematics_at, hand.workspace, prims.position, surfaces_of(world),
-                               params, reference=hand.home).run(grasps, np.arange(len(grasps)),
-                                                                robot.q)
+        filtered = GraspFilter(kinematics_at(hand), hand.workspace, prims.position,
+                               surfaces_of(world), params, reference=hand.home
+                               ).run(grasps, np.arange(len(grasps)), robot.q)
     viewer.capture(world, prims, grasps, filtered)
     world.close()
     text = (f"scene {scene_def.name}: {len(world.objects)} objects, {len(prims)} primitives, "

@@ -11,6 +11,7 @@ is put back to the state at the start of the attempt) or an object knocked away 
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -36,7 +37,8 @@ class ExecutionConfig:
 
     Attributes:
         motion: speed and acceleration limits of the arm.
-        thresholds: F/T collision thresholds.
+        thresholds: F/T collision thresholds; None: the embodiment's
+            (``SimulationInterface.ft_thresholds``), else :data:`DEFAULT_THRESHOLDS`.
         lift_height: how far the TCP rises after closing [m] (60 % or 40 % of it when the
             arm cannot rise that far in a straight line).
         hold_time: how long the object is held still before the aperture is read again [s].
@@ -47,12 +49,20 @@ class ExecutionConfig:
     """
 
     motion: MotionLimits = field(default_factory=MotionLimits)
-    thresholds: CollisionThresholds = DEFAULT_THRESHOLDS
+    thresholds: CollisionThresholds | None = None
     lift_height: float = 0.10
     hold_time: float = 0.5
     settle_time: float = 0.3
     carry: bool = True
     back_off: float | None = None
+
+
+def thresholds_for(robot: SimRobot, config: ExecutionConfig) -> CollisionThresholds:
+    """The F/T thresholds an attempt uses: ``config``'s, else the embodiment's, else
+    :data:`DEFAULT_THRESHOLDS` (calibrated on the reference arm)."""
+    if config.thresholds is not None:
+        return config.thresholds
+    return robot.interface.ft_thresholds or DEFAULT_THRESHOLDS
 
 
 class _Collision(Exception):
@@ -68,9 +78,11 @@ class GraspExecutor:
 
     def __init__(self, robot: SimRobot, config: ExecutionConfig | None = None) -> None:
         self.robot = robot
-        self.config = config or ExecutionConfig()
+        config = config or ExecutionConfig()
+        self.thresholds = thresholds_for(robot, config)
+        self.config = dataclasses.replace(config, thresholds=self.thresholds)
         self.kin = robot.embodiment.kinematics
-        self.monitor = FTMonitor(robot, self.config.thresholds)
+        self.monitor = FTMonitor(robot, self.thresholds)
         self.runner = MotionRunner(robot, self.monitor)
         self.speeds = np.asarray(robot.embodiment.joint_speeds, float)
         self._truth: TruthTracker | None = None
@@ -189,8 +201,8 @@ class GraspExecutor:
         except _Collision as exc:
             res.label = Outcome.COLLISION
             f, t = res.ft_residual_max.get(res.phase, (0.0, 0.0))
-            lf, lt = exc.args[0].limits if exc.args else (cfg.thresholds.force,
-                                                           cfg.thresholds.torque)
+            lf, lt = exc.args[0].limits if exc.args else (self.thresholds.force,
+                                                           self.thresholds.torque)
             res.reason = (f"F/T residual {f:.1f} N / {t:.2f} N·m, thresholds {lf:.1f} N / "
                           f"{lt:.2f} N·m, in phase {res.phase!r}; backed off and went home")
             self._back_off(res, truth)

@@ -14,6 +14,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ega.errors import EgaError
+from ega.sim.place_on import region_of_box
 from ega.sim.scene import Placement, Scene, TableConfig
 from ega.sim.world import PlacedObject
 from ega.specs import GraspCapabilities
@@ -109,8 +110,9 @@ TABLE_MARGIN = 0.15
 def workspace_scene(workspace: NDArray[np.float64], objects: tuple = (), name: str = "reference",
                     seed: int = 0) -> Scene:
     """A scene fitting an embodiment's (2, 3) ``workspace`` [m]: objects on the floor, or on a
-    table whose top is the workspace's lowest z when that is above 2 cm. ``objects``: tuples
-    (ObjectDef, x, y, yaw [rad])."""
+    table whose top is the workspace's lowest z when that is above 2 cm (an embodiment's own
+    ``SimulationInterface.table`` replaces it in :func:`robot_world`); its region is the
+    workspace's x, y ranges. ``objects``: tuples (ObjectDef, x, y, yaw [rad])."""
     lo, hi = np.asarray(workspace, float)
     table = None
     if lo[2] > 0.02:
@@ -119,7 +121,7 @@ def workspace_scene(workspace: NDArray[np.float64], objects: tuple = (), name: s
                             size=(float(size[0]), float(size[1])), height=float(lo[2]))
     placements = tuple(Placement(obj, (float(x), float(y), 0.0), (0.0, 0.0, float(yaw)),
                                  f"object[{i}]") for i, (obj, x, y, yaw) in enumerate(objects))
-    return Scene(name, seed, placements, table=table)
+    return Scene(name, seed, placements, table=table, workspace=region_of_box(workspace))
 
 
 def rot_z(angle: float) -> NDArray[np.float64]:

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import dataclasses
 from functools import cached_property
+from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -156,12 +157,24 @@ class SimRobot:
         return frozenset(int(g) for g in range(m.ngeom) if m.geom_bodyid[g] in bodies)
 
 
-def robot_world(embodiment: object, scene: Scene, *, use_rig: bool = True,
-                settle: bool = True) -> tuple[World, SimRobot]:
-    """Build ``scene`` with the embodiment's robot attached (and its rig, when it has one and
-    ``use_rig``), settled, and bind the robot."""
+def robot_world(embodiment: object, scene: Scene | str | Path, *, seed: int | None = None,
+                use_rig: bool = True, settle: bool = True) -> tuple[World, SimRobot]:
+    """Build ``scene`` with the embodiment's robot attached, settled, and bind the robot.
+
+    The embodiment's :class:`SimulationInterface` decides, when it gives them: the stereo rig
+    (``rig``, when ``use_rig``), the work surface (``table`` replaces the scene's) and where
+    the objects lie (``placement``). ``scene`` is a resolved :class:`Scene` (moved into the
+    placement region when laid out for another, see :func:`ega.sim.place_on.place_on`) or a
+    preset name / scene file, loaded with ``seed`` and drawn inside the placement region.
+    """
+    from ega.sim.place_on import place_on
+    from ega.sim.presets import load_scene
+
     emb = require_simulated(embodiment)
     interface = emb.simulation()
+    if not isinstance(scene, Scene):
+        scene = load_scene(scene, seed=seed, workspace=interface.placement)
+    scene = place_on(scene, interface.table, interface.placement)
     if use_rig and interface.rig is not None:
         scene = dataclasses.replace(scene, rig=interface.rig)
     world = build_world(scene, interface.attachment, settle=settle)

@@ -3,7 +3,7 @@
 Every object is built procedurally from convex pieces (no meshes are downloaded). Sizes suit a
 parallel gripper opening 68 mm: boxes, the can and blocks fit between the fingers in at least
 one direction; cups, bowls, pans and the tape roll are hollow so a finger can go inside and
-pinch the wall. ``heavy`` (5 kg) cannot be lifted.
+pinch the wall. ``heavy`` (:data:`HEAVY_MASS`) cannot be lifted.
 """
 
 from __future__ import annotations
@@ -14,6 +14,11 @@ from collections.abc import Callable
 from ega.errors import UnknownNameError
 from ega.sim.objects import ObjectDef, Piece, box, capsule, cylinder, handle, ring
 
+HEAVY_MASS = 15.0
+"""Mass of ``heavy`` [kg]: too heavy for a friction grip of 2 × 40 N (the PG70's constant
+force per jaw) with rubber pads (μ = 1.2, MuJoCo takes the larger of the two coefficients):
+friction holds at most 2 · 1.2 · 40 N = 96 N ≈ 9.8 kg, the weight is 147 N (1.5×). At 5 kg it
+was held. A dense block (31 g/cm³, beyond any metal): the point is the test, not the alloy."""
 RED = (0.80, 0.12, 0.10)
 BLUE = (0.12, 0.30, 0.75)
 YELLOW = (0.92, 0.78, 0.12)
@@ -132,8 +137,8 @@ BUILDERS: dict[str, Callable[[], ObjectDef]] = {
     "block_long": _solid_box("block_long", 0.03, 0.10, 0.03, 0.06, YELLOW,
                              "yellow toy block, 30 x 100 x 30 mm"),
     "bar": _bar,
-    "heavy": _solid_box("heavy", 0.06, 0.08, 0.10, 5.0, BLACK,
-                        "black 5 kg weight, 60 x 80 x 100 mm; too heavy to lift"),
+    "heavy": _solid_box("heavy", 0.06, 0.08, 0.10, HEAVY_MASS, BLACK,
+                        "black 15 kg weight, 60 x 80 x 100 mm; too heavy to lift"),
 }
 """Library name → builder."""
 

@@ -45,9 +45,10 @@ def place_side_by_side(objects: Sequence[ObjectDef], workspace: Workspace,
 
 def place_growing(objects: Sequence[ObjectDef], workspace: Workspace, rng: np.random.Generator,
                   existing: Sequence[Placement] = (), margin: float = 0.01,
-                  entry: str = "random", max_grow: int = 4) -> tuple[list[Placement], Workspace]:
+                  entry: str = "random", max_grow: int = 4, bounds: Workspace | None = None
+                  ) -> tuple[list[Placement], Workspace]:
     """As :func:`place_side_by_side`, enlarging the workspace by 15 % (at most ``max_grow``
-    times) until all fit."""
+    times, never beyond ``bounds`` when given) until all fit."""
     ws = workspace
     for _ in range(max_grow + 1):
         try:
@@ -55,8 +56,15 @@ def place_growing(objects: Sequence[ObjectDef], workspace: Workspace, rng: np.ra
         except PlacementError:
             cx, cy = ws.center
             hx, hy = 0.575 * (ws.x[1] - ws.x[0]), 0.575 * (ws.y[1] - ws.y[0])
-            ws = Workspace((cx - hx, cx + hx), (cy - hy, cy + hy))
-    raise PlacementError(f"could not place {len(objects)} objects without overlap")
+            grown = Workspace((cx - hx, cx + hx), (cy - hy, cy + hy))
+            if bounds is not None:
+                grown = Workspace((max(grown.x[0], bounds.x[0]), min(grown.x[1], bounds.x[1])),
+                                  (max(grown.y[0], bounds.y[0]), min(grown.y[1], bounds.y[1])))
+                if grown == ws:
+                    break
+            ws = grown
+    where = "" if bounds is None else " inside the placement region"
+    raise PlacementError(f"could not place {len(objects)} objects without overlap{where}")
 
 
 def place_pile(objects: Sequence[ObjectDef], center: tuple[float, float],

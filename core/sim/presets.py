@@ -7,6 +7,11 @@
 - ``complex-1`` … ``complex-5`` — 8–12 objects with heavy occlusion, fixed seeds.
 - ``pile[:K]`` / ``packed[:K]`` — VGN-style round K of 5 objects: dropped in a heap / upright
   side by side.
+
+Every preset is laid out in a placement region (``workspace``, default :class:`Workspace()`,
+the world's 0.30 × 0.40 m region in front of a floor-standing arm): an embodiment that works at
+its own counter passes its region (``SimulationInterface.placement``) and the objects are drawn
+inside it, with the same random draws. The fixed ``default`` layout is centred on the region.
 """
 
 from __future__ import annotations
@@ -35,12 +40,15 @@ def preset_names() -> list[str]:
     return list(PRESET_FORMS)
 
 
-def load_scene(spec: str | Path, *, seed: int | None = None, pose: int | None = None) -> Scene:
+def load_scene(spec: str | Path, *, seed: int | None = None, pose: int | None = None,
+               workspace: Workspace | None = None) -> Scene:
     """A scene from a TOML file path or a preset name (see the module docstring).
 
     ``seed`` overrides the scene's seed (file, ``clutter``, ``pile``, ``packed``); ``pose``
-    the pose index of ``single:<object>``.
+    the pose index of ``single:<object>``; ``workspace`` the region presets place objects in
+    (scene files keep their own; see :func:`ega.sim.place_on.place_on`).
     """
+    ws = workspace or Workspace()
     text = str(spec)
     if isinstance(spec, Path) or text.endswith(".toml") or Path(text).is_file():
         from ega.sim.scene_file import parse_scene_file
@@ -48,19 +56,19 @@ def load_scene(spec: str | Path, *, seed: int | None = None, pose: int | None = 
         return parse_scene_file(text, seed)
     name, _, arg = text.partition(":")
     if name == "default" and not arg:
-        return _default(seed or 0)
+        return _default(seed or 0, ws)
     if name == "single" and arg:
         obj, _, k_text = arg.partition("@")
-        return single(obj, _int(text, k_text, "pose index") if k_text else (pose or 0))
+        return single(obj, _int(text, k_text, "pose index") if k_text else (pose or 0), ws)
     if name == "clutter" and arg:
-        return clutter(_int(text, arg, "number of objects"), seed or 0)
+        return clutter(_int(text, arg, "number of objects"), seed or 0, ws)
     if name.startswith("complex-") and not arg and name[8:].isdigit() and \
             int(name[8:]) in COMPLEX:
-        return complex_scene(int(name[8:]))
+        return complex_scene(int(name[8:]), ws)
     if name in ("pile", "packed"):
         rnd = _int(text, arg, "round") if arg else 0
         rnd = rnd if seed is None else seed
-        return pile(rnd) if name == "pile" else packed(rnd)
+        return pile(rnd, ws) if name == "pile" else packed(rnd, ws)
     raise UnknownNameError("scene", text, PRESET_FORMS + ["<file>.toml"])
 
 
@@ -70,18 +78,28 @@ def _int(text: str, value: str, what: str) -> int:
     return int(value)
 
 
-def _default(seed: int) -> Scene:
-    layout = [("cup", 0.43, 0.12, 0.3), ("box_medium", 0.58, -0.10, 0.5),
-              ("can", 0.42, -0.12, 0.0), ("bowl", 0.60, 0.12, 0.0)]
-    placements = tuple(Placement(library.get(n), (x, y, 0.0), (0.0, 0.0, yaw), f"default[{i}]")
-                       for i, (n, x, y, yaw) in enumerate(layout))
-    return Scene("default", seed, placements)
+DEFAULT_LAYOUT = (("cup", 0.43, 0.12, 0.3), ("box_medium", 0.58, -0.10, 0.5),
+                  ("can", 0.42, -0.12, 0.0), ("bowl", 0.60, 0.12, 0.0))
+"""The ``default`` scene in the default region: (object, x [m], y [m], yaw [rad])."""
 
 
-def single(name: str, pose: int = 0) -> Scene:
-    """One library object in pose variation ``pose`` (0: centred, upright, yaw 0)."""
+def _default(seed: int, ws: Workspace | None = None) -> Scene:
+    dx = dy = 0.0
+    if ws is not None and ws != Workspace():
+        xs, ys = [e[1] for e in DEFAULT_LAYOUT], [e[2] for e in DEFAULT_LAYOUT]
+        dx = ws.center[0] - 0.5 * (min(xs) + max(xs))
+        dy = ws.center[1] - 0.5 * (min(ys) + max(ys))
+    placements = tuple(Placement(library.get(n), (x + dx, y + dy, 0.0), (0.0, 0.0, yaw),
+                                 f"default[{i}]")
+                       for i, (n, x, y, yaw) in enumerate(DEFAULT_LAYOUT))
+    return Scene("default", seed, placements, workspace=ws or Workspace())
+
+
+def single(name: str, pose: int = 0, ws: Workspace | None = None) -> Scene:
+    """One library object in pose variation ``pose`` (0: centred, upright, yaw 0) in the
+    region ``ws`` (default :class:`Workspace()`)."""
     obj = library.get(name)
-    ws = Workspace()
+    ws = ws or Workspace()
     cx, cy = ws.center
     if pose == 0:
         p = Placement(obj, (cx, cy, 0.0), (0.0, 0.0, 0.0), "single")
@@ -91,30 +109,41 @@ def single(name: str, pose: int = 0) -> Scene:
         yaw = float(rng.uniform(-math.pi, math.pi))
         roll = math.pi / 2 if pose % 3 == 2 and "hollow" not in obj.tags else 0.0
         p = Placement(obj, (cx + float(dx), cy + float(dy), 0.0), (roll, 0.0, yaw), "single")
-    return Scene(f"single:{name}@{pose}", pose, (p,))
+    return Scene(f"single:{name}@{pose}", pose, (p,), workspace=ws)
 
 
-def clutter(n: int, seed: int = 0) -> Scene:
-    """``n`` random library objects side by side, none overlapping before the drop."""
+def clutter(n: int, seed: int = 0, ws: Workspace | None = None) -> Scene:
+    """``n`` random library objects side by side in ``ws``, none overlapping before the drop."""
     rng = np.random.default_rng(seed)
     names = library.names()
     objs = [library.get(names[int(i)]) for i in rng.integers(len(names), size=n)]
     try:
-        placed, ws = place_growing(objs, Workspace(), rng, entry="clutter")
+        placed, ws = place_growing(objs, ws or Workspace(), rng, entry="clutter",
+                                   bounds=_bounds(ws))
     except PlacementError as exc:
         raise InputError(f"clutter:{n}", "scene", f"{exc} (try fewer objects)") from None
     return Scene(f"clutter:{n}", seed, tuple(placed), workspace=ws)
 
 
-def complex_scene(k: int) -> Scene:
-    """complex-k: a tight cluster, some objects dropped on top of others (occlusion)."""
+COMPLEX_HALF_SIZE = (0.12, 0.16)
+"""Half-size (x, y) of the complex scenes' cluster region [m], clipped to the placement
+region."""
+
+
+def complex_scene(k: int, region: Workspace | None = None) -> Scene:
+    """complex-k: a tight cluster, some objects dropped on top of others (occlusion), centred
+    in ``region`` (default :class:`Workspace()`)."""
     n, seed = COMPLEX[k]
     rng = np.random.default_rng(seed)
     names = [m for m in library.names() if m != "heavy"]
     objs = [library.get(names[int(i)]) for i in rng.integers(len(names), size=n)]
     n_floor = int(math.ceil(0.75 * n))
-    ws = Workspace((0.38, 0.62), (-0.16, 0.16))
-    floor, ws = place_growing(objs[:n_floor], ws, rng, margin=0.0, entry="complex")
+    region = region or Workspace()
+    (rx, ry), half = region.center, COMPLEX_HALF_SIZE
+    hx = min(half[0], 0.5 * (region.x[1] - region.x[0]))
+    hy = min(half[1], 0.5 * (region.y[1] - region.y[0]))
+    ws = Workspace((round(rx - hx, 6), round(rx + hx, 6)), (round(ry - hy, 6), round(ry + hy, 6)))
+    floor, ws, n_floor = _complex_floor(objs, n_floor, ws, rng, _bounds(region))
     cx, cy = ws.center
     top = max(p.z_range()[1] for p in floor) + 0.01
     above = []
@@ -128,26 +157,58 @@ def complex_scene(k: int) -> Scene:
     return Scene(f"complex-{k}", seed, tuple(floor + above), workspace=ws)
 
 
+PILE_CORRAL = 0.1
+"""Half-size of the pile's temporary walls [m] (at most half the placement region's width)."""
+
+
+def _bounds(region: Workspace | None) -> Workspace | None:
+    """The limit a placement region sets to growing layouts: none for the default region
+    (whose layouts may grow, as they always did), else the region itself."""
+    return None if region is None or region == Workspace() else region
+
+
+def _complex_floor(objs: list, n_floor: int, ws: Workspace, rng: np.random.Generator,
+                   bounds: Workspace | None) -> tuple[list[Placement], Workspace, int]:
+    """The complex scene's objects side by side on the surface; in a bounded region, those
+    that do not fit go onto the pile above instead (one more each try)."""
+    state = rng.bit_generator.state
+    while True:
+        try:
+            floor, grown = place_growing(objs[:n_floor], ws, rng, margin=0.0, entry="complex",
+                                         bounds=bounds)
+            return floor, grown, n_floor
+        except PlacementError:
+            if bounds is None or n_floor <= 1:
+                raise
+            n_floor -= 1
+            rng.bit_generator.state = state
+
+
 def _round(rng: np.random.Generator) -> list:
     return [library.get(ROUND_OBJECTS[int(i)])
             for i in rng.choice(len(ROUND_OBJECTS), size=5, replace=False)]
 
 
-def pile(k: int = 0) -> Scene:
-    """Pile round ``k``: 5 objects dropped in a heap at the workspace centre, inside temporary
-    walls (removed before the final settle, as in VGN)."""
+def pile(k: int = 0, region: Workspace | None = None) -> Scene:
+    """Pile round ``k``: 5 objects dropped in a heap at the centre of ``region`` (default
+    :class:`Workspace()`), inside temporary walls (removed before the final settle, as in
+    VGN)."""
     rng = np.random.default_rng(2000 + k)
     objs = _round(rng)
-    c = Workspace().center
+    region = region or Workspace()
+    c = region.center
+    half = min(PILE_CORRAL, 0.5 * (region.x[1] - region.x[0]), 0.5 * (region.y[1] - region.y[0]))
     return Scene(f"pile:{k}", k, tuple(place_pile(objs, c, rng, radius=0.03)),
-                 corral=(c[0], c[1], 0.1))
+                 workspace=region, corral=(c[0], c[1], half))
 
 
-def packed(k: int = 0) -> Scene:
-    """Packed round ``k``: 5 upright objects side by side in a small square."""
+def packed(k: int = 0, region: Workspace | None = None) -> Scene:
+    """Packed round ``k``: 5 upright objects side by side in a small square at the centre of
+    ``region`` (default :class:`Workspace()`)."""
     rng = np.random.default_rng(3000 + k)
     objs = _round(rng)
-    cx, cy = Workspace().center
+    cx, cy = (region or Workspace()).center
     ws = Workspace((cx - 0.07, cx + 0.07), (cy - 0.07, cy + 0.07))
-    placed, ws = place_growing(objs, ws, rng, margin=0.003, entry="packed", max_grow=10)
+    placed, ws = place_growing(objs, ws, rng, margin=0.003, entry="packed", max_grow=10,
+                               bounds=_bounds(region))
     return Scene(f"packed:{k}", k, tuple(placed), workspace=ws)

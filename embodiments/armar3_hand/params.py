@@ -174,8 +174,14 @@ COUNTER_CENTRE = (0.65, -0.15)
 the platform centre, just clear of the 0.68 m deep platform."""
 COUNTER_SIZE = (0.60, 1.20)
 """Counter top (depth, width) [m] [P] (600 mm kitchen-counter depth)."""
-HEAD_CAMERA = (0.20, 0.0, 1.62)
-"""Centre of the head stereo pair in the base frame [m] [P]: on the head, about 0.25 m above
-the neck base."""
+HEAD_CAMERA = (0.34, -0.06, 1.60)
+"""Centre of the head stereo pair in the base frame [m] [P]: the head pitched forward and
+turned towards the right-hand workspace, so both eyes are in front of the torso's front face
+(x = 0.288 m, top 1.46 m). At (0.20, 0, 1.62), above the torso, the torso hid the counter."""
+CAMERA_FOCAL = 900.0
+"""Focal length of the head cameras [px] (640 × 480) [P]: a narrower lens than the fixed rig's
+540 px (ARMAR-III's eyes each carry a wide- and a narrow-angle camera [R]); 30° vertical field
+of view, which still holds the whole workspace from the head, with twice the stereo primitives
+inside it (measured on ``default``, ``complex-1``, ``complex-4``)."""
 CAMERA_BASELINE = 0.09
 """Distance between the head cameras [m] [R] (ARMAR-III eyes are ~90 mm apart)."""

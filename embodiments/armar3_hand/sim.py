@@ -36,6 +36,19 @@ DROP_YAW = np.radians(15.0)
 """X_TCP of the drop pose, from the base x axis about z [rad] (reachable top-down)."""
 DROP_ZONE = np.array([[0.36, -0.75, P.COUNTER_HEIGHT - 0.01], [0.60, -0.40, 1.05]])
 """Base-frame box the released object should land in [m]."""
+FT_THRESHOLDS = dict(force=5.0, torque=0.3, payload_force=16.0, payload_torque=2.2,
+                     max_payload=6.0, filter_time=0.01)
+"""Wrist F/T collision thresholds (:class:`ega.execution.ftmonitor.CollisionThresholds`),
+calibrated on this model with detection off (seed 0): 43 free motions to random poses over the
+counter (to_approach + approach, 86 phases): force max 0.79 N (p95 0.74), torque max
+0.052 N·m; 11 held objects (boxes, block, can, cup), residual / ((m_tool + m) / m_tool): lift
+force max 5.3 N, carry 0.48 N / 0.049 N·m. Free thresholds ≈ 6× the worst free residual
+(light touches of 3–10 N contact force are sensed), the payload force 3× the worst lift
+force. The payload torque is 2× the worst seen carrying objects pinched off their centre of
+mass in the ``complex-*`` scenes (1.1 N·m after scaling: they swing in the compliant
+pneumatic fingers), which 0.3 and 1.1 N·m sensed as collisions. The RX60's free defaults
+(12 N / 0.75 N·m) are 15× this arm's free residual: its slow 1 rad/s joints and 0.9 kg hand
+barely load the sensor."""
 HAND_CLOSE_TIME = 1.5
 """Longest full close, open or preshape of the hand [s]: a close takes ≈0.25 s, an open
 ≈0.45 s, a preshape settles to 1 mm in ≈1.5 s (spring time constant 0.25 s)."""
@@ -64,8 +77,8 @@ def counter_surface(robot: Armar3Hand) -> SurfaceBox:
 
 
 def head_rig(robot: Armar3Hand) -> RigConfig:
-    """The head stereo pair (Bumblebee-like optics: 640 × 480 px, f = 540 px; 90 mm baseline),
-    looking at the middle of the workspace."""
+    """The head stereo pair (640 × 480 px, f = ``CAMERA_FOCAL``; 90 mm baseline), looking at
+    the middle of the workspace."""
     from ega.sim.rig import RigConfig
 
     ws = np.asarray(robot.workspace, float)
@@ -74,7 +87,7 @@ def head_rig(robot: Armar3Hand) -> RigConfig:
     pos = _world(robot, np.asarray(P.HEAD_CAMERA))
     return RigConfig(position=tuple(float(v) for v in pos),  # type: ignore[arg-type]
                      look_at=tuple(float(v) for v in look),  # type: ignore[arg-type]
-                     baseline=P.CAMERA_BASELINE)
+                     focal=P.CAMERA_FOCAL, baseline=P.CAMERA_BASELINE)
 
 
 def drop_tcp(robot: Armar3Hand) -> NDArray[np.float64]:
@@ -142,7 +155,9 @@ def simulation_interface(robot: Armar3Hand) -> SimulationInterface:
     """The :class:`SimulationInterface` of ``robot``."""
     import mujoco
 
+    from ega.execution.ftmonitor import CollisionThresholds
     from ega.sim.builder import RobotAttachment
+    from ega.sim.place_on import region_of_box
 
     names = robot.mujoco
     mass, com = _tool_inertia(str(robot.mjcf_path), names.ft_site, names.tool_bodies[0])
@@ -155,4 +170,6 @@ def simulation_interface(robot: Armar3Hand) -> SimulationInterface:
         hand=make_hand(robot), ft_site=names.ft_site, force_sensor=names.force_sensor,
         torque_sensor=names.torque_sensor, tool_bodies=tuple(names.tool_bodies),
         tool_mass=mass, tool_com=np.asarray(com), drop_tcp=drop_tcp(robot),
-        drop_zone=drop_zone(robot), rig=head_rig(robot))
+        drop_zone=drop_zone(robot), rig=head_rig(robot), table=counter(robot),
+        placement=region_of_box(robot.workspace),
+        ft_thresholds=CollisionThresholds(**FT_THRESHOLDS))
