@@ -52,6 +52,7 @@ class Round:
         attempts: attempt budget.
         max_failures: stop after this many sensed failures in a row (0: never).
         memory: the round's episodic-memory file.
+        free_gripper: the embodiment's hand floats without its arm (``--free-gripper``).
     """
 
     index: int
@@ -65,6 +66,7 @@ class Round:
     embodiment: str
     backend: str
     memory: str
+    free_gripper: bool = False
 
     @property
     def grasp_source(self) -> str:
@@ -102,7 +104,7 @@ def scenes(protocol: str, rounds: int, seed: int, objects: list[str] | None = No
 def plan_rounds(protocol: str, *, embodiment: str, rounds: int | None = None, seed: int = 0,
                 attempts: int | None = None, variants: list[str] | None = None,
                 backend: str = "oracle", out: str | Path = "ega-bench",
-                objects: list[str] | None = None) -> list[Round]:
+                objects: list[str] | None = None, free_gripper: bool = False) -> list[Round]:
     """Every round of a bench, variant after variant (see the module docstring)."""
     if protocol not in PROTOCOLS:
         raise UnknownNameError("bench protocol", protocol, PROTOCOLS)
@@ -122,5 +124,6 @@ def plan_rounds(protocol: str, *, embodiment: str, rounds: int | None = None, se
             name = scene.replace(":", "-").replace("@", "-")
             plan.append(Round(len(plan), protocol, v, number, scene, round_seed(seed, number),
                               attempts, MAX_FAILURES[protocol], embodiment, backend,
-                              str(out_dir / v / f"round-{number:03d}-{name}.db")))
+                              str(out_dir / v / f"round-{number:03d}-{name}.db"),
+                              free_gripper))
     return plan

@@ -27,7 +27,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "run": ("ega.cli.run_cmd", "Run the grasping behaviour on a scene; every attempt remembered."),
     "memory": ("ega.cli.memory_cmd", "Inspect an episodic-memory file (stats, CSV export)."),
     "report": ("ega.cli.report_cmd", "The paper's tables (1-5) and plots from episodic memories."),
-    "bench": ("ega.cli.bench_cmd", "Benchmark protocols (single, complex, pile, packed)."),
+    "bench": ("ega.cli.bench_cmd", "Benchmarks: single, complex, pile, packed, learning."),
     "calibrate": ("ega.cli.calibrate_cmd", "Stereo calibration from chessboard image pairs."),
     "perceive": ("ega.cli.perceive_cmd", "3D edge primitives of a scene, to a primitives file."),
     "objects": ("ega.cli.scene_cmd", "List the built-in simulated objects."),

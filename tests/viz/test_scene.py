@@ -13,6 +13,7 @@ from ega.plugins import get_plugin_manager
 from ega.primitives import PrimitiveSet
 from ega.viz import RobotVisual, RunViewer, SceneRecording, scene, shapes
 from ega.viz.colors import EGA_COLORS, OUTCOME_COLORS, VERDICT_COLORS
+
 from .helpers import attribute, material_color, object_type
 
 
