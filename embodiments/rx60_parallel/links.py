@@ -92,15 +92,9 @@ class Link:
 
     def inertial(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Centre of mass [m] and (3, 3) inertia about it [kg·m²], in the link frame."""
-        vols = np.array([g.volume() for g in self.geoms])
-        masses = self.mass * vols / vols.sum()
-        pos = np.array([g.pos for g in self.geoms])
-        com = masses @ pos / self.mass
-        inertia = np.zeros((3, 3))
-        for g, m, p in zip(self.geoms, masses, pos, strict=True):
-            d = p - com
-            inertia += g.inertia(m) + m * (d @ d * np.eye(3) - np.outer(d, d))
-        return com, inertia
+        from ega.rigid_body import composite_inertial
+
+        return composite_inertial(self.geoms, self.mass)
 
     def walk(self) -> list[Link]:
         """This link and its descendants, depth first."""
