@@ -1,11 +1,15 @@
 """Collision checking for the filters: the robot's collision geometry (Pinocchio + coal) against
-the work surface and the *reconstructed* primitives, as the paper did.
+the work surfaces and the *seen* scene: the occupied voxels of an
+:class:`~ega.occupancy.OccupancyMap` (seen surfaces, the band hidden behind them, the
+reconstructed edges), or, as the paper did, cubes at the reconstructed primitives alone.
 
-The primitives become one coal OcTree of small cubes (not one object per cube), so a check
-costs tens of microseconds however many primitives there are. The *tool* is every collision
-geometry rigidly attached to the last arm joint (the hand, its fingers, a wrist sensor).
-Robot/environment pairs that already touch at the reference configuration (a base standing on
-the floor) are ignored, as an SRDF's "always in contact" pairs would be.
+The cells become one coal OcTree (not one object per cube), so a check costs tens of
+microseconds however many cells there are. The *tool* is every collision geometry rigidly
+attached to the last arm joint (the hand, its fingers, a wrist sensor). Cells the robot itself
+occupies at the reference configuration (its own links seen by the camera) are removed, and
+robot/environment pairs that still touch there (a base standing on the floor) are ignored, as an
+SRDF's "always in contact" pairs would be. A tool check may exempt the cells around the grasp's
+own contact edges (:meth:`CollisionWorld.tool_in_collision`).
 """
 
 from __future__ import annotations
@@ -66,21 +70,30 @@ class CollisionWorld:
                 pin.GeometryObject(f"surface_{k}", 0, 0, M, coal.Box(*box.size))))
         pts = np.zeros((0, 3)) if points is None else np.asarray(points, float).reshape(-1, 3)
         pts = pts[np.all(np.isfinite(pts), axis=1)]
+        self._base_inv = base_inv
+        self.cube = float(cube)
+        q_ref = (0.5 * (kinematics.lower + kinematics.upper) if reference is None
+                 else np.asarray(reference, float))
+        self.data = model.createData()
+        self.tree: coal.OcTree | None = None
         if len(pts):
             local = pts @ base_inv[:3, :3].T + base_inv[:3, 3]
-            tree = coal.makeOctree(local, cube)
-            env_ids.append(geom.addGeometryObject(
-                pin.GeometryObject("primitives", 0, 0, pin.SE3.Identity(), tree)))
+            local = local[~_on_robot(kinematics, geom, self.data, q_ref, local, cube)]
+        else:
+            local = pts
+        self.cells = local  # the octree's cell centres, base frame
+        if len(local):
+            self.tree = coal.makeOctree(local, cube)
+            self._tree_id = geom.addGeometryObject(
+                pin.GeometryObject("seen", 0, 0, pin.SE3.Identity(), self.tree))
+            env_ids.append(self._tree_id)
         last = model.njoints - 1
         self.tool_ids = [g for g in robot_ids if geom.geometryObjects[g].parentJoint == last]
         for r in robot_ids:
             for e in env_ids:
                 geom.addCollisionPair(pin.CollisionPair(r, e))
         self.geometry = geom
-        self.data = model.createData()
         self._all = pin.GeometryData(geom)
-        q_ref = (0.5 * (kinematics.lower + kinematics.upper) if reference is None
-                 else np.asarray(reference, float))
         self._ignore_touching(q_ref, env_ids, robot_ids)
         self._tool = pin.GeometryData(geom)
         tool = set(self.tool_ids)
@@ -88,8 +101,15 @@ class CollisionWorld:
             active = self._all.activeCollisionPairs[k]
             involves_tool_and_env = (pair.first in tool and pair.second in env_ids) or (
                 pair.second in tool and pair.first in env_ids)
-            if not (active and involves_tool_and_env):
+            # the tool against the seen cells is checked by _tool_hits_cells (exemptions)
+            seen = self.tree is not None and self._tree_id in (pair.first, pair.second)
+            if not (active and involves_tool_and_env) or seen:
                 self._tool.deactivateCollisionPair(k)
+        self._tool_vs_cells = [] if self.tree is None else sorted(
+            (p.first if p.second == self._tree_id else p.second)
+            for k, p in enumerate(geom.collisionPairs)
+            if self._all.activeCollisionPairs[k] and self._tree_id in (p.first, p.second)
+            and (p.first in tool or p.second in tool))
 
     def _ignore_touching(self, q: NDArray, env_ids: list[int], robot_ids: list[int]) -> None:
         pin.computeCollisions(self.kinematics.model, self.data, self.geometry, self._all, q,
@@ -104,8 +124,89 @@ class CollisionWorld:
         return bool(pin.computeCollisions(self.kinematics.model, self.data, self.geometry,
                                           self._all, np.asarray(q, float), True))
 
-    def tool_in_collision(self, q: ArrayLike) -> bool:
-        """True when the tool (hand) at ``q`` hits a surface or a primitive cube."""
-        return bool(pin.computeCollisions(self.kinematics.model, self.data, self.geometry,
-                                          self._tool, np.asarray(q, float), True))
+    def tool_in_collision(self, q: ArrayLike, exempt: ArrayLike | None = None,
+                          exempt_radius: float = 0.0, sweep: float = 0.0) -> bool:
+        """True when the tool (hand) at ``q`` hits a surface or a seen cell.
+
+        Args:
+            q: arm configuration [rad].
+            exempt: (M, 3) world points (the grasp's own contact edges); cells within
+                ``exempt_radius`` [m] of one of them do not count.
+            sweep: also check the tool moved back along its Z_TCP by up to this [m] (the
+                straight approach), every two cells.
+        """
+        q = np.asarray(q, float)
+        if pin.computeCollisions(self.kinematics.model, self.data, self.geometry,
+                                 self._tool, q, True):
+            return True
+        if not self._tool_vs_cells:
+            return False
+        return self._tool_hits_cells(q, exempt, exempt_radius, sweep)
+
+    def _tool_hits_cells(self, q: NDArray, exempt: ArrayLike | None, exempt_radius: float,
+                         sweep: float) -> bool:
+        """The tool against the octree, with contacts, so exempt cells can be told apart."""
+        model, geom = self.kinematics.model, self.geometry
+        pin.updateGeometryPlacements(model, self.data, geom, self._tool, q)
+        tcp = self._base_inv @ self.kinematics.fk(q)
+        back = tcp[:3, 2]
+        ex = None
+        if exempt is not None and len(np.asarray(exempt)):
+            e = np.asarray(exempt, float).reshape(-1, 3)
+            ex = e @ self._base_inv[:3, :3].T + self._base_inv[:3, 3]
+        reach = exempt_radius + self.cube * (0.5 * np.sqrt(3.0) + 0.5)
+        steps = [0.0] if sweep <= 0 else np.linspace(
+            0.0, sweep, max(2, int(np.ceil(sweep / (2 * self.cube))) + 1))
+        request = coal.CollisionRequest()
+        request.enable_contact = ex is not None
+        request.num_max_contacts = 256 if ex is not None else 1
+        result = coal.CollisionResult()
+        identity = coal.Transform3s()
+        for g in self._tool_vs_cells:
+            placement = self._tool.oMg[g]
+            shape = geom.geometryObjects[g].geometry
+            for s in steps:
+                tf = coal.Transform3s(placement.rotation, placement.translation - s * back)
+                result.clear()
+                if not coal.collide(shape, tf, self.tree, identity, request, result):
+                    continue
+                if ex is None or result.numContacts() >= request.num_max_contacts:
+                    return True
+                pos = np.array([result.getContact(i).pos for i in range(result.numContacts())])
+                d2 = ((pos[:, None, :] - ex[None, :, :]) ** 2).sum(axis=2).min(axis=1)
+                if np.any(d2 > reach * reach):
+                    return True
+        return False
+
+
+def _on_robot(kinematics: Kinematics, geom: pin.GeometryModel, data: pin.Data, q: NDArray,
+              cells: NDArray, cube: float, margin: float = 0.01) -> NDArray[np.bool_]:
+    """(N,) cells (base frame) within ``margin`` [m] of the robot at ``q``: the camera saw the
+    robot's own links there."""
+    if not len(cells):
+        return np.zeros(0, dtype=bool)
+    from scipy.spatial import cKDTree
+
+    tree = coal.makeOctree(cells, cube)
+    gdata = pin.GeometryData(geom)
+    pin.updateGeometryPlacements(kinematics.model, data, geom, gdata, q)
+    request = coal.CollisionRequest()
+    request.enable_contact = True
+    request.num_max_contacts = 100000
+    request.security_margin = margin
+    result = coal.CollisionResult()
+    hits = []
+    for g in range(geom.ngeoms):
+        M = gdata.oMg[g]
+        result.clear()
+        if coal.collide(geom.geometryObjects[g].geometry,
+                        coal.Transform3s(M.rotation, M.translation), tree,
+                        coal.Transform3s(), request, result):
+            hits.extend(result.getContact(i).pos for i in range(result.numContacts()))
+    out = np.zeros(len(cells), dtype=bool)
+    if hits:
+        near = cKDTree(cells).query_ball_point(np.asarray(hits), r=cube + margin)
+        for idx in near:
+            out[idx] = True
+    return out
 

@@ -26,8 +26,10 @@ from ega.collision import FLOOR, SurfaceBox
 from ega.filters import FilterParams, GraspFilter, in_box
 from ega.geometry.oppositions import Oppositions
 from ega.grasp_sources import make_grasp_source
+from ega.occupancy import OccupancyParams, Support, build_occupancy, region_of
 from ega.params import EgaParams
 from ega.planning import PlannerOptions
+from ega.primitives import PrimitiveSet
 from ega.rankers import rank
 from ega.sim_embodiment import kinematics_at
 from ega.specs import RankingContext
@@ -62,6 +64,9 @@ class RunConfig:
     free_gripper: bool = False
     """Float the embodiment's hand without its arm (:class:`ega.free_hand.FreeHand`), as VGN
     simulates its gripper."""
+    planning_world: str = "surfaces"
+    """``surfaces``: the occupancy map of what the backend sees, with the room filter
+    (docs/planning-world.md); ``edges``: the paper's cubes at the reconstructed primitives."""
 
     def as_dict(self) -> dict[str, Any]:
         """Plain values for the memory."""
@@ -83,6 +88,8 @@ class RunSummary:
     hypotheses: int = 0
     captures: int = 0
     stop_reason: str = ""
+    last_funnel: str = ""
+    """The last capture's filter funnel (:meth:`ega.filters.FilterResult.funnel`)."""
     timer: StageTimer = field(default_factory=StageTimer)
     wall: float = 0.0
 
@@ -105,7 +112,10 @@ class RunSummary:
             "outcomes": outcomes, "by_ega": {str(k): v for k, v in sorted(self.by_ega.items())},
             "objects": self.objects, "removed": self.removed, "truth": {"lifted": self.lifted},
             "hypotheses": self.hypotheses, "captures": self.captures,
-            "stop_reason": self.stop_reason,
+            "stop_reason": self.stop_reason, "funnel": self.last_funnel,
+            "backend": self.config.backend, "ranker": self.config.ranker,
+            "grasp_source": self.config.grasp_source,
+            "planning_world": self.config.planning_world,
             "seconds": {"total": self.wall, "perception": seconds["perception"],
                         "hypotheses": seconds["hypotheses"] + seconds["ranking"],
                         "filtering": seconds["filtering"], "execution": seconds["execution"]},
@@ -126,6 +136,41 @@ def surfaces_of(world: Any) -> list[SurfaceBox]:
         elif m.geom_type[g] == mujoco.mjtGeom.mjGEOM_BOX:
             out.append(SurfaceBox(tuple(d.geom_xpos[g]), tuple(2 * m.geom_size[g])))
     return out or [FLOOR]
+
+
+PLANNING_WORLDS = {
+    "surfaces": "occupancy map of the seen surfaces, the hidden band and the edges, room filter",
+    "edges": "the paper's: cubes at the reconstructed edge primitives only",
+}
+
+
+def planning_filter(planning_world: str, prims: PrimitiveSet, embodiment: Any,
+                    kin_at: Callable[[float], Any], surfaces: list[SurfaceBox],
+                    params: FilterParams,
+                    occupancy_params: OccupancyParams | None = None) -> GraspFilter:
+    """The filter stage of one capture in the chosen planning world (:data:`PLANNING_WORLDS`).
+
+    Only what lies in the region of interest (grown by the map's margin for ``surfaces``) enters
+    the planning world (paper §5.2): the robot's own edges would block every approach."""
+    if planning_world not in PLANNING_WORLDS:
+        from ega.errors import UnknownNameError
+
+        raise UnknownNameError("planning world", planning_world, PLANNING_WORLDS)
+    workspace = np.asarray(embodiment.workspace, float)
+    if planning_world == "edges":
+        known = prims.position[in_box(prims.position, workspace)]
+        return GraspFilter(kin_at, workspace, known, surfaces, params,
+                           reference=embodiment.home)
+    occ = occupancy_params or OccupancyParams()
+    region = region_of(workspace, occ)
+    supports = [Support(tuple(np.subtract(s.centre, np.divide(s.size, 2))),
+                        tuple(np.add(s.centre, np.divide(s.size, 2)))) for s in surfaces]
+    grid = build_occupancy(prims.surface, region, prims.position[in_box(prims.position, region)],
+                           supports, occ)
+    return GraspFilter(kin_at, workspace, np.zeros((0, 3)), surfaces, params,
+                       reference=embodiment.home, occupancy=grid, primitives=prims,
+                       grasp_depth=embodiment.capabilities.grasp_depth,
+                       contact_radius=occ.contact_radius)
 
 
 def nearest_object(world: Any, point: NDArray) -> str | None:
@@ -215,11 +260,8 @@ class Exploration:
                     order = rank(scores)
                     grasps, scores = grasps.take(order), scores[order]
                 with timer.stage("filtering"):
-                    # the planning world holds only the primitives inside the region of
-                    # interest (paper §5.2): the robot's own edges would block every approach
-                    known = prims.position[in_box(prims.position, embodiment.workspace)]
-                    gf = GraspFilter(kin_at, embodiment.workspace, known,
-                                     surfaces, filter_params, reference=embodiment.home)
+                    gf = planning_filter(cfg.planning_world, prims, embodiment, kin_at,
+                                         surfaces, filter_params)
                     filtered = gf.run(grasps, np.arange(len(grasps)), robot.q)
                 summary.hypotheses += len(grasps)
                 summary.captures += 1
@@ -227,8 +269,10 @@ class Exploration:
                                               scores, filtered, timer)
                 if self.viewer is not None:
                     self.viewer.capture(world, prims, grasps, filtered)
+                summary.last_funnel = filtered.funnel()
                 if not filtered.accepted:
-                    summary.stop_reason = "nothing left to try: no hypothesis passed the filters"
+                    summary.stop_reason = ("nothing left to try: no hypothesis passed the "
+                                           f"filters ({summary.last_funnel})")
                     break
                 for k in filtered.accepted:
                     aimed_at = nearest_object(world, grasps.position[k])

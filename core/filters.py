@@ -3,6 +3,12 @@ grasp and the approach pose, and along the straight approach between them) → t
 collision-free at both poses → a collision-free path from the current configuration.
 Hypotheses are taken best first until ``max_accepted`` pass.
 
+With an :class:`~ega.occupancy.OccupancyMap` (the default planning world, docs/planning-world.md)
+two things are added to the paper's method: a *room* filter after the region of interest (the
+virtual fingers' paths must be free, :mod:`ega.clearance`), and the tool is checked against the
+seen surfaces along the whole straight approach, the cells at its own contact edges exempt.
+Without one, the planning world is the paper's: cubes at the reconstructed primitives.
+
 Embodiment-agnostic: the arm comes as a :class:`~ega.kinematics.Kinematics` per hand opening
 (``kinematics_at(aperture)``, so the tool is checked opened as it will be), the region of interest
 as a box.
@@ -16,15 +22,20 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ega.clearance import has_room, own_contour_points
 from ega.collision import FLOOR, CollisionWorld, SurfaceBox
 from ega.geometry.oppositions import Oppositions
 from ega.kinematics import Kinematics
+from ega.occupancy import OccupancyMap
+from ega.primitives import PrimitiveSet
 from ega.planning import PlannerOptions, plan_path
 from ega.timing import StageTimer
 
-ACCEPTED, OUTSIDE_ROI, UNREACHABLE, TOOL_COLLISION, NO_PATH, NOT_EVALUATED = (
-    "accepted", "outside_roi", "unreachable", "tool_collision", "no_path", "not_evaluated")
-VERDICTS = (ACCEPTED, OUTSIDE_ROI, UNREACHABLE, TOOL_COLLISION, NO_PATH, NOT_EVALUATED)
+ACCEPTED, OUTSIDE_ROI, NO_ROOM, UNREACHABLE, TOOL_COLLISION, NO_PATH, NOT_EVALUATED = (
+    "accepted", "outside_roi", "no_room", "unreachable", "tool_collision", "no_path",
+    "not_evaluated")
+VERDICTS = (ACCEPTED, OUTSIDE_ROI, NO_ROOM, UNREACHABLE, TOOL_COLLISION, NO_PATH, NOT_EVALUATED)
+"""Every verdict, in the order the filters run."""
 
 
 @dataclass(frozen=True)
@@ -75,6 +86,14 @@ class FilterResult:
         counted = {name: int(np.sum(v == name)) for name in VERDICTS}
         return {"hypotheses": len(v), **counted}
 
+    def funnel(self) -> str:
+        """One line: how many hypotheses each filter rejected, in filter order."""
+        c = self.counts
+        parts = [f"{c['hypotheses']} hypotheses"] + [
+            f"{c[name]} {name.replace('_', ' ')}" for name in VERDICTS
+            if name != ACCEPTED and c[name]] + [f"{c[ACCEPTED]} accepted"]
+        return ", ".join(parts)
+
 
 def approach_pose(tcp: NDArray, distance: float) -> NDArray[np.float64]:
     """The pose ``distance`` back along Z_TCP from ``tcp`` (4×4) [m]."""
@@ -102,13 +121,23 @@ class GraspFilter:
 
     def __init__(self, kinematics_at: Callable[[float], Kinematics], workspace: ArrayLike,
                  points: ArrayLike, surfaces: Sequence[SurfaceBox] = (FLOOR,),
-                 params: FilterParams | None = None, reference: ArrayLike | None = None) -> None:
+                 params: FilterParams | None = None, reference: ArrayLike | None = None,
+                 occupancy: OccupancyMap | None = None, primitives: PrimitiveSet | None = None,
+                 grasp_depth: float = 0.0, contact_radius: float = 0.01) -> None:
         self.kinematics_at = kinematics_at
         self.workspace = np.asarray(workspace, float)
         self.points = np.asarray(points, float).reshape(-1, 3)
         self.surfaces = tuple(surfaces)
         self.params = params or FilterParams()
         self.reference = reference
+        self.occupancy = occupancy
+        self.primitives = primitives
+        self.grasp_depth = float(grasp_depth)
+        self.contact_radius = float(contact_radius)
+        if occupancy is not None:
+            self._cells, self._cube = occupancy.occupied_centres(), occupancy.resolution
+        else:
+            self._cells, self._cube = self.points, self.params.cube
         self._worlds: dict[float, CollisionWorld] = {}
 
     def world(self, aperture: float) -> CollisionWorld:
@@ -117,7 +146,7 @@ class GraspFilter:
         key = round(round(aperture / step) * step, 6)
         if key not in self._worlds:
             self._worlds[key] = CollisionWorld(self.kinematics_at(key), self.surfaces,
-                                               self.points, self.params.cube, self.reference)
+                                               self._cells, self._cube, self.reference)
         return self._worlds[key]
 
     def run(self, grasps: Oppositions, order: ArrayLike, q_current: ArrayLike) -> FilterResult:
@@ -133,11 +162,21 @@ class GraspFilter:
         accepted: list[int] = []
         with timer.stage("roi"):
             inside = in_box(grasps.position, self.workspace)
+        room = np.ones(n, dtype=bool)
+        seen = self.occupancy is not None and self.primitives is not None
+        if seen and n:
+            with timer.stage("room"):
+                idx = np.flatnonzero(inside)
+                room[idx] = has_room(grasps.take(idx), self.occupancy, self.primitives,
+                                     self.grasp_depth, self.contact_radius)
         for k in np.asarray(order, dtype=np.int64):
             if len(accepted) >= self.params.max_accepted:
                 break
             if not inside[k]:
                 verdict[k] = OUTSIDE_ROI
+                continue
+            if not room[k]:
+                verdict[k] = NO_ROOM
                 continue
             world = self.world(float(grasps.aperture[k]))
             kin = world.kinematics
@@ -155,7 +194,12 @@ class GraspFilter:
                 continue
             q_app[k], q_grasp[k] = first.q, q_end
             with timer.stage("tool_collision"):
-                hit = world.tool_in_collision(first.q) or world.tool_in_collision(q_end)
+                if seen:
+                    own = own_contour_points(grasps, int(k), self.primitives)
+                    hit = world.tool_in_collision(q_end, own, self.contact_radius,
+                                                  sweep=self.params.approach_distance)
+                else:
+                    hit = world.tool_in_collision(first.q) or world.tool_in_collision(q_end)
             if hit:
                 verdict[k] = TOOL_COLLISION
                 continue

@@ -8,10 +8,14 @@ it, s points to the left. Flipping Θ swaps the two sides.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
+
+if TYPE_CHECKING:
+    from ega.surfaces import SeenSurface
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -34,6 +38,8 @@ class PrimitiveSet:
             the backend gives none. Used by the uncertainty-aware co-planarity rule.
         position_sigma: optional (N,) 1-σ uncertainty of X along its worst axis [m]; ``None``
             when unknown.
+        surface: optional :class:`~ega.surfaces.SeenSurface`, what the backend saw of the
+            surfaces (a depth image of the left camera) for the planning world.
     """
 
     position: FloatArray
@@ -47,6 +53,7 @@ class PrimitiveSet:
     pixel: FloatArray | None = None
     direction_sigma: FloatArray | None = None
     position_sigma: FloatArray | None = None
+    surface: SeenSurface | None = None
 
     def __post_init__(self) -> None:
         n = len(self.position)
@@ -149,4 +156,9 @@ class PrimitiveSet:
             pixel=self.pixel,
             direction_sigma=self.direction_sigma,
             position_sigma=self.position_sigma,
+            surface=None if self.surface is None else self.surface.moved(T),
         )
+
+    def with_surface(self, surface: SeenSurface | None) -> PrimitiveSet:
+        """The same primitives with ``surface`` attached."""
+        return replace(self, surface=surface)

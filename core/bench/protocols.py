@@ -30,12 +30,15 @@ PROTOCOLS = {
 DEFAULT_ATTEMPTS = {"single": 3, "complex": 30, "pile": 15, "packed": 15}
 DEFAULT_ROUNDS = {"single": 2, "complex": 1, "pile": 5, "packed": 5}
 MAX_FAILURES = {"single": 0, "complex": 0, "pile": 2, "packed": 2}
-VARIANTS: dict[str, tuple[str, str]] = {
-    "ega+verticality": ("ega", "verticality"),
-    "ega+random": ("ega", "random"),
-    "antipodal": ("antipodal", "proposed"),
+VARIANTS: dict[str, tuple[str, str, str]] = {
+    "ega+verticality": ("ega", "verticality", "surfaces"),
+    "ega+random": ("ega", "random", "surfaces"),
+    "antipodal": ("antipodal", "proposed", "surfaces"),
+    "paper": ("ega", "verticality", "edges"),
 }
-"""Variant name → (grasp source, ranker). ``--compare`` runs all three."""
+"""Variant name → (grasp source, ranker, planning world). ``paper`` is the paper's method as
+published: EGAs ranked by verticality in a planning world of the reconstructed edges only.
+``--compare`` runs them all."""
 ROUND_SEED_STRIDE = 1000
 
 
@@ -77,6 +80,11 @@ class Round:
     def ranker(self) -> str:
         """The variant's ranker."""
         return VARIANTS[self.variant][1]
+
+    @property
+    def planning_world(self) -> str:
+        """The variant's planning world (:data:`ega.exploration.PLANNING_WORLDS`)."""
+        return VARIANTS[self.variant][2]
 
 
 def round_seed(seed: int, number: int) -> int:

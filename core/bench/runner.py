@@ -33,7 +33,8 @@ def run_round(job: Round) -> dict[str, Any]:
     config = RunConfig(embodiment=job.embodiment, scene=job.scene, attempts=job.attempts,
                        seed=job.seed, backend=job.backend, ranker=job.ranker,
                        memory=str(memory), grasp_source=job.grasp_source,
-                       max_failures=job.max_failures, free_gripper=job.free_gripper)
+                       max_failures=job.max_failures, free_gripper=job.free_gripper,
+                       planning_world=job.planning_world)
     summary = Exploration(config).run().to_json()
     summary.update({"round": job.index, "number": job.number, "variant": job.variant,
                     "protocol": job.protocol})
@@ -70,13 +71,25 @@ def run_rounds(jobs: Sequence[Round], workers: int = 1,
     return sorted(results, key=lambda s: s["round"])
 
 
+def wilson(successes: int, trials: int, z: float = 1.959964) -> tuple[float, float]:
+    """The Wilson score interval of a proportion (95 % by default); (0, 1) for no trials."""
+    if trials <= 0:
+        return 0.0, 1.0
+    p = successes / trials
+    denom = 1.0 + z * z / trials
+    centre = (p + z * z / (2 * trials)) / denom
+    half = z * (p * (1 - p) / trials + z * z / (4 * trials * trials)) ** 0.5 / denom
+    return max(0.0, centre - half), min(1.0, centre + half)
+
+
 def metrics(rounds: Sequence[dict[str, Any]]) -> dict[str, Any]:
     """Pooled numbers of some rounds.
 
     ``gsr`` = ground-truth successes (an object held after the lift) / attempts;
     ``gsr_sensed`` = sensed *successful* / attempts; ``dr`` = objects removed to the drop zone
-    / objects placed; ``attempts_per_min`` = attempts / summed round wall time × 60 (one
-    process's throughput).
+    / objects placed; each with its 95 % Wilson interval (``*_ci``: pooled attempts or objects
+    taken as independent trials); ``attempts_per_min`` = attempts / summed round wall time × 60
+    (one process's throughput).
     """
     attempts = sum(r["attempts"] for r in rounds)
     outcomes = {k: sum(r["outcomes"].get(k, 0) for r in rounds) for k in OUTCOMES}
@@ -89,6 +102,10 @@ def metrics(rounds: Sequence[dict[str, Any]]) -> dict[str, Any]:
             "gsr": lifted / attempts if attempts else 0.0,
             "gsr_sensed": outcomes["successful"] / attempts if attempts else 0.0,
             "dr": removed / placed if placed else 0.0,
+            "gsr_ci": wilson(lifted, attempts),
+            "gsr_sensed_ci": wilson(outcomes["successful"], attempts),
+            "dr_ci": wilson(removed, placed),
+            "collision_rate": outcomes["collision"] / attempts if attempts else 0.0,
             "seconds": wall, "attempts_per_min": 60.0 * attempts / wall if wall else 0.0,
             "errors": sum("error" in r for r in rounds)}
 

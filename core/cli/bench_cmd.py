@@ -8,6 +8,8 @@ import click
 
 from ega.cli.base import echo_json
 
+from ega.bench.protocols import VARIANTS as VARIANT_NAMES
+
 OUTCOMES = ("successful", "unstable", "unsuccessful", "collision", "aborted")
 
 
@@ -37,9 +39,11 @@ def _progress(summary: dict[str, Any], done: int, total: int) -> None:
               help="Rounds in parallel (each round always runs in a fresh process).")
 @click.option("--backend", default="oracle", show_default=True, help="Vision backend.")
 @click.option("--variant", default="ega+verticality", show_default=True,
-              help="ega+verticality, ega+random or antipodal.")
+              help="ega+verticality, ega+random, antipodal or paper (edges-only planning "
+                   "world); comma-separated for several.")
 @click.option("--compare", is_flag=True,
-              help="Run ega+verticality, ega+random and antipodal on the same rounds.")
+              help="Run every variant (ega+verticality, ega+random, antipodal, paper) on the "
+                   "same rounds.")
 @click.option("--objects", default=None, help="single: comma-separated library objects.")
 @click.option("--out", "out_dir", default="ega-bench", show_default=True,
               type=click.Path(file_okay=False), help="Bench directory (one memory per round).")
@@ -71,7 +75,7 @@ def bench(protocol: str, embodiment: str, rounds: int | None, attempts: int | No
         return
     if ucb is not None:
         raise click.UsageError("--ucb applies to the learning protocol only")
-    variants = list(VARIANTS) if compare else [variant]
+    variants = list(VARIANTS) if compare else [v.strip() for v in variant.split(",")]
     names = [o.strip() for o in objects.split(",") if o.strip()] if objects else None
     jobs = plan_rounds(protocol, embodiment=embodiment, rounds=rounds, seed=seed,
                        attempts=attempts, variants=variants, backend=backend, out=out_dir,
@@ -85,22 +89,31 @@ def bench(protocol: str, embodiment: str, rounds: int | None, attempts: int | No
     click.echo(table(doc))
 
 
+def _pct_ci(value: float, ci: tuple[float, float]) -> str:
+    return f"{100 * value:.0f}% [{100 * ci[0]:.0f}-{100 * ci[1]:.0f}]"
+
+
 def table(doc: dict[str, Any]) -> str:
-    """The bench's one table: a row per variant."""
-    head = (f"{'variant':<16}{'rounds':>7}{'attempts':>9}{'GSR':>7}{'GSR(s)':>8}{'DR':>7}"
-            + "".join(f"{o[:5]:>7}" for o in OUTCOMES) + f"{'att/min':>9}")
+    """The bench's one table: a row per variant, GSR and DR with their 95 % intervals."""
+    head = (f"{'variant':<16}{'rounds':>7}{'attempts':>9}{'GSR [95% CI]':>16}"
+            f"{'GSR(s)':>8}{'DR [95% CI]':>16}"
+            + "".join(f"{o:>13}" for o in OUTCOMES) + f"{'att/min':>9}")
     robot = doc["embodiment"] + (" (free gripper)" if doc.get("free_gripper") else "")
     lines = [f"{doc['protocol']} on {robot} (backend {doc['backend']}); wall "
              f"{doc['wall']:.0f} s with {doc['workers']} worker(s)", head, "-" * len(head)]
     for name, m in doc["variants"].items():
-        lines.append(f"{name:<16}{m['rounds']:>7}{m['attempts']:>9}{100 * m['gsr']:>6.0f}%"
-                     f"{100 * m['gsr_sensed']:>7.0f}%{100 * m['dr']:>6.0f}%"
-                     + "".join(f"{m['outcomes'][o]:>7}" for o in OUTCOMES)
+        lines.append(f"{name:<16}{m['rounds']:>7}{m['attempts']:>9}"
+                     f"{_pct_ci(m['gsr'], m['gsr_ci']):>16}"
+                     f"{100 * m['gsr_sensed']:>7.0f}%{_pct_ci(m['dr'], m['dr_ci']):>16}"
+                     + "".join(f"{m['outcomes'][o]:>13}" for o in OUTCOMES)
                      + f"{m['attempts_per_min']:>9.1f}")
         if m["errors"]:
             lines.append(f"  {m['errors']} round(s) failed: see {doc['file']}")
     lines.append("GSR: object held after the lift (ground truth) / attempts; GSR(s): sensed "
-                 "successful / attempts; DR: removed / placed (pooled over rounds)")
+                 "successful / attempts; DR: removed / placed (pooled over rounds); 95 % Wilson "
+                 "intervals")
+    lines.append("variants: " + "; ".join(f"{k} = {' + '.join(v)}" for k, v in
+                                          VARIANT_NAMES.items() if k in doc["variants"]))
     lines.append(f"memories and bench.json: {doc['file'].rsplit('/', 1)[0]}/")
     return "\n".join(lines)
 

@@ -14,8 +14,8 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from ega.errors import EgaError, UnknownNameError
-from ega.sim.scene import Scene
+from ega.errors import EgaError, InputError, UnknownNameError
+from ega.sim.scene import Scene, Workspace
 from ega.sim.world import World, build_world
 from ega.sim_embodiment import SimulatedEmbodiment, SimulationInterface, require_simulated
 
@@ -172,10 +172,78 @@ def robot_world(embodiment: object, scene: Scene | str | Path, *, seed: int | No
 
     emb = require_simulated(embodiment)
     interface = emb.simulation()
-    if not isinstance(scene, Scene):
-        scene = load_scene(scene, seed=seed, workspace=interface.placement)
-    scene = place_on(scene, interface.table, interface.placement)
-    if use_rig and interface.rig is not None:
-        scene = dataclasses.replace(scene, rig=interface.rig)
-    world = build_world(scene, interface.attachment, settle=settle)
-    return world, SimRobot(world, emb, interface)
+    region = placement_region(emb, interface)
+    spec = None if isinstance(scene, Scene) else scene
+    for redraw in range(MAX_REDRAWS + 1):
+        if spec is not None:
+            scene = load_scene(spec, seed=seed, workspace=region, redraw=redraw)
+        placed = place_on(scene, interface.table, region)  # type: ignore[arg-type]
+        if use_rig and interface.rig is not None:
+            placed = dataclasses.replace(placed, rig=interface.rig)
+        world = build_world(placed, interface.attachment, settle=settle)
+        on_robot = objects_on_robot(world) if settle else []
+        drawn = spec is not None and is_drawn(spec)
+        if settle and drawn and redraw < MAX_REDRAWS:  # a draw's objects must all be workable
+            on_robot += [f"{o} (outside the region of interest)"
+                         for o in objects_outside(world, emb.workspace)]
+        if not on_robot:
+            return world, SimRobot(world, emb, interface)
+        world.close()
+        if spec is None or not is_drawn(spec):
+            break
+    raise InputError(str(spec if spec is not None else placed.name), "scene",
+                     f"{', '.join(on_robot)} settled on the robot or away from it "
+                     + (f"in {MAX_REDRAWS + 1} draws" if spec is not None and is_drawn(spec)
+                        else "(move the objects away from the robot)"))
+
+
+MAX_REDRAWS = 5
+"""A drawn scene whose objects settle on the robot is drawn again at most this often."""
+PLACEMENT_MARGIN = 0.03
+"""Objects' centres keep this far inside the region of interest when the embodiment gives no
+placement region of its own [m]."""
+
+
+def placement_region(emb: SimulatedEmbodiment, interface: SimulationInterface) -> Workspace:
+    """Where the scene's objects go: the embodiment's own ``placement``, else its region of
+    interest (``workspace``) shrunk by :data:`PLACEMENT_MARGIN`, so that every object lies
+    where the robot can work."""
+    if interface.placement is not None:
+        return interface.placement
+    box = np.asarray(emb.workspace, float)
+    lo, hi = box[0, :2] + PLACEMENT_MARGIN, box[1, :2] - PLACEMENT_MARGIN
+    hi = np.maximum(hi, lo)
+    return Workspace((float(lo[0]), float(hi[0])), (float(lo[1]), float(hi[1])))
+
+
+def is_drawn(spec: str | Path) -> bool:
+    """True for presets whose objects are drawn at random (pile, packed, clutter)."""
+    text = str(spec)
+    return text.startswith(("pile", "packed", "clutter:"))
+
+
+def objects_outside(world: World, workspace: NDArray) -> list[str]:
+    """The objects whose centre (x, y) lies outside the region of interest after settling."""
+    box = np.asarray(workspace, float)
+    return [o.name for o in world.objects
+            if not np.all((o.pose()[:2, 3] >= box[0, :2]) & (o.pose()[:2, 3] <= box[1, :2]))]
+
+
+def objects_on_robot(world: World) -> list[str]:
+    """The objects that touch the robot after settling (each once)."""
+    robot_bodies = set()
+    prefix = world.robot.prefix if world.robot is not None else None
+    if prefix is None:
+        return []
+    m, d = world.model, world.data
+    for b in range(m.nbody):
+        name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, b) or ""
+        if name.startswith(prefix):
+            robot_bodies.add(b)
+    owner = {g: o.name for o in world.objects for g in o.geom_ids}
+    out: list[str] = []
+    for c in d.contact[:d.ncon]:
+        for a, b in ((c.geom1, c.geom2), (c.geom2, c.geom1)):
+            if a in owner and int(m.geom_bodyid[b]) in robot_bodies and owner[a] not in out:
+                out.append(owner[a])
+    return out

@@ -67,18 +67,31 @@ def place_growing(objects: Sequence[ObjectDef], workspace: Workspace, rng: np.ra
     raise PlacementError(f"could not place {len(objects)} objects without overlap{where}")
 
 
+PILE_MAX_HEIGHT = 0.22
+"""Objects of a pile start below this height above the surface [m]: a robot's hand waits above
+the work surface (the RX60's at 0.32 m), and a heap dropped onto it scatters."""
+
+
 def place_pile(objects: Sequence[ObjectDef], center: tuple[float, float],
                rng: np.random.Generator, radius: float = 0.04, gap: float = 0.01,
-               entry: str = "pile") -> list[Placement]:
+               entry: str = "pile", max_height: float = PILE_MAX_HEIGHT) -> list[Placement]:
     """A heap: random orientations within ``radius`` [m] of ``center``, stacked in height so
-    nothing overlaps before the drop (each starts ``gap`` [m] above the one below)."""
+    nothing overlaps before the drop (each starts ``gap`` [m] above the one below). An object
+    that would reach above ``max_height`` [m] starts a second heap beside the first, 2·radius
+    away in a random direction."""
     out: list[Placement] = []
     z = 0.0
+    base = center
     for i, obj in enumerate(objects):
         rpy = tuple(float(a) for a in rng.uniform(-math.pi, math.pi, 3))
         r, phi = radius * math.sqrt(rng.uniform()), rng.uniform(0, 2 * math.pi)
-        xy = (center[0] + r * math.cos(phi), center[1] + r * math.sin(phi))
-        p = Placement(obj, (xy[0], xy[1], z), rpy, f"{entry}[{i}]")  # type: ignore[arg-type]
+        p = Placement(obj, (base[0] + r * math.cos(phi), base[1] + r * math.sin(phi), z), rpy,
+                      f"{entry}[{i}]")  # type: ignore[arg-type]
+        if z > 0 and p.z_range()[1] > max_height:
+            turn = rng.uniform(0, 2 * math.pi)
+            base = (center[0] + 2 * radius * math.cos(turn), center[1] + 2 * radius * math.sin(turn))
+            p = Placement(obj, (base[0] + r * math.cos(phi), base[1] + r * math.sin(phi), 0.0),
+                          rpy, f"{entry}[{i}]")  # type: ignore[arg-type]
         out.append(p)
         z = p.z_range()[1] + gap
     return out

@@ -16,6 +16,7 @@ inside it, with the same random draws. The fixed ``default`` layout is centred o
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from pathlib import Path
 
@@ -23,7 +24,7 @@ import numpy as np
 
 from ega.errors import InputError, UnknownNameError
 from ega.sim import library
-from ega.sim.placing import PlacementError, place_growing, place_pile
+from ega.sim.placing import PILE_MAX_HEIGHT, PlacementError, place_growing, place_pile
 from ega.sim.scene import Placement, Scene, Workspace
 
 PRESET_FORMS = ["default", "single:<object>[@K]", "clutter:<N>", "complex-1", "complex-2",
@@ -41,12 +42,14 @@ def preset_names() -> list[str]:
 
 
 def load_scene(spec: str | Path, *, seed: int | None = None, pose: int | None = None,
-               workspace: Workspace | None = None) -> Scene:
+               workspace: Workspace | None = None, redraw: int = 0) -> Scene:
     """A scene from a TOML file path or a preset name (see the module docstring).
 
     ``seed`` overrides the scene's seed (file, ``clutter``, ``pile``, ``packed``); ``pose``
     the pose index of ``single:<object>``; ``workspace`` the region presets place objects in
-    (scene files keep their own; see :func:`ega.sim.place_on.place_on`).
+    (scene files keep their own; see :func:`ega.sim.place_on.place_on`); ``redraw`` > 0 draws
+    a drawn preset (``clutter``, ``pile``, ``packed``) anew, from a generator seeded with
+    (seed, redraw) — used when the first draw settled on the robot.
     """
     ws = workspace or Workspace()
     text = str(spec)
@@ -61,14 +64,14 @@ def load_scene(spec: str | Path, *, seed: int | None = None, pose: int | None = 
         obj, _, k_text = arg.partition("@")
         return single(obj, _int(text, k_text, "pose index") if k_text else (pose or 0), ws)
     if name == "clutter" and arg:
-        return clutter(_int(text, arg, "number of objects"), seed or 0, ws)
+        return clutter(_int(text, arg, "number of objects"), seed or 0, ws, redraw)
     if name.startswith("complex-") and not arg and name[8:].isdigit() and \
             int(name[8:]) in COMPLEX:
         return complex_scene(int(name[8:]), ws)
     if name in ("pile", "packed"):
         rnd = _int(text, arg, "round") if arg else 0
         rnd = rnd if seed is None else seed
-        return pile(rnd, ws) if name == "pile" else packed(rnd, ws)
+        return pile(rnd, ws, redraw) if name == "pile" else packed(rnd, ws, redraw)
     raise UnknownNameError("scene", text, PRESET_FORMS + ["<file>.toml"])
 
 
@@ -112,9 +115,14 @@ def single(name: str, pose: int = 0, ws: Workspace | None = None) -> Scene:
     return Scene(f"single:{name}@{pose}", pose, (p,), workspace=ws)
 
 
-def clutter(n: int, seed: int = 0, ws: Workspace | None = None) -> Scene:
+def _rng(seed: int, redraw: int) -> np.random.Generator:
+    """The generator of a drawn preset; redraw 0 is the original draw."""
+    return np.random.default_rng(seed if redraw == 0 else [seed, redraw])
+
+
+def clutter(n: int, seed: int = 0, ws: Workspace | None = None, redraw: int = 0) -> Scene:
     """``n`` random library objects side by side in ``ws``, none overlapping before the drop."""
-    rng = np.random.default_rng(seed)
+    rng = _rng(seed, redraw)
     names = library.names()
     objs = [library.get(names[int(i)]) for i in rng.integers(len(names), size=n)]
     try:
@@ -145,13 +153,15 @@ def complex_scene(k: int, region: Workspace | None = None) -> Scene:
     ws = Workspace((round(rx - hx, 6), round(rx + hx, 6)), (round(ry - hy, 6), round(ry + hy, 6)))
     floor, ws, n_floor = _complex_floor(objs, n_floor, ws, rng, _bounds(region))
     cx, cy = ws.center
-    top = max(p.z_range()[1] for p in floor) + 0.01
+    floor_top = top = max(p.z_range()[1] for p in floor) + 0.01
     above = []
     for i, obj in enumerate(objs[n_floor:]):
         xy = rng.uniform([cx - 0.08, cy - 0.1], [cx + 0.08, cy + 0.1])
         p = Placement(obj, (float(xy[0]), float(xy[1]), top),
                       (0.0, 0.0, float(rng.uniform(-math.pi, math.pi))),
                       f"complex[{n_floor + i}]")
+        if top > floor_top and p.z_range()[1] > PILE_MAX_HEIGHT:  # not onto the waiting hand
+            p = dataclasses.replace(p, position=(p.position[0], p.position[1], floor_top))
         above.append(p)
         top = p.z_range()[1] + 0.01
     return Scene(f"complex-{k}", seed, tuple(floor + above), workspace=ws)
@@ -189,11 +199,11 @@ def _round(rng: np.random.Generator) -> list:
             for i in rng.choice(len(ROUND_OBJECTS), size=5, replace=False)]
 
 
-def pile(k: int = 0, region: Workspace | None = None) -> Scene:
+def pile(k: int = 0, region: Workspace | None = None, redraw: int = 0) -> Scene:
     """Pile round ``k``: 5 objects dropped in a heap at the centre of ``region`` (default
     :class:`Workspace()`), inside temporary walls (removed before the final settle, as in
     VGN)."""
-    rng = np.random.default_rng(2000 + k)
+    rng = _rng(2000 + k, redraw)
     objs = _round(rng)
     region = region or Workspace()
     c = region.center
@@ -202,10 +212,10 @@ def pile(k: int = 0, region: Workspace | None = None) -> Scene:
                  workspace=region, corral=(c[0], c[1], half))
 
 
-def packed(k: int = 0, region: Workspace | None = None) -> Scene:
+def packed(k: int = 0, region: Workspace | None = None, redraw: int = 0) -> Scene:
     """Packed round ``k``: 5 upright objects side by side in a small square at the centre of
     ``region`` (default :class:`Workspace()`)."""
-    rng = np.random.default_rng(3000 + k)
+    rng = _rng(3000 + k, redraw)
     objs = _round(rng)
     cx, cy = (region or Workspace()).center
     ws = Workspace((cx - 0.07, cx + 0.07), (cy - 0.07, cy + 0.07))

@@ -21,6 +21,7 @@ from numpy.typing import NDArray
 from ega.errors import EgaError
 from ega.primitives import PrimitiveSet
 from ega.specs import Capture
+from ega.surfaces import SeenSurface
 from ega.timing import StageTimer
 from ega.vision_backends.oracle.chains import Chain, link_chains, split_by_turn, visible_runs
 from ega.vision_backends.oracle.colours import geom_colours, model_colour_image, side_colours
@@ -215,9 +216,13 @@ class OracleBackend:
                 position, direction = noisy.position, noisy.direction
                 left, middle, right = noisy.color_left, noisy.color_middle, noisy.color_right
                 pixel = project(camera, position)[0]
+        surface = None
+        if capture.depth is not None:
+            surface = SeenSurface(_image(capture.depth, "depth", camera), camera, "rendered")
         return PrimitiveSet(position=position, direction=direction, phase=np.zeros(len(order)),
                             color_left=left, color_middle=middle, color_right=right,
-                            contours=contours, camera_position=C, pixel=pixel)
+                            contours=contours, camera_position=C, pixel=pixel,
+                            surface=surface)
 
     def _contours(self, samples: EdgeSamples, keep: NDArray[np.bool_], model: mujoco.MjModel
                   ) -> list[Chain]:

@@ -1,0 +1,95 @@
+"""Room for the virtual fingers: each EGA checked against the occupancy map (docs/planning-world.md).
+
+An addition to the paper's method, in the core's own terms of two virtual fingers, before any
+robot is asked: a grasp has room when the paths of its two virtual fingertips — from the grasp
+plane down to ``grasp_depth`` along Z_TCP, at ±aperture/2 along X_TCP — cross no occupied voxel
+(seen surface, edge, or the band hidden behind a surface), and, for EGA 2, when the inside between
+its parents is empty at the grasp plane (the closed fingers go down there and open). So:
+
+- EGA 1 is kept when both fingers pass beside the object, not into a neighbour;
+- EGA 2 only where the inside of the contour is empty (a cup's opening, not a box's lid);
+- EGA 3 and 4 only where the finger that goes inside or below has room (a rim, a thin wall).
+
+Cells within ``contact_radius`` of the grasp's own contours (the edges it grasps) do not count.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ega.geometry.oppositions import OPEN, Oppositions
+from ega.occupancy import OccupancyMap
+from ega.primitives import PrimitiveSet
+
+FloatArray = NDArray[np.float64]
+
+
+def finger_samples(grasps: Oppositions, grasp_depth: float, step: float) -> FloatArray:
+    """(N, S, 3) world points along both virtual fingertips' paths and, for EGA 2, across
+    the opening; S is the same for every grasp (padded with NaN)."""
+    n = len(grasps)
+    depth_steps = np.arange(0.0, grasp_depth + 1e-9, step) if grasp_depth > 0 else np.zeros(1)
+    across = np.linspace(-0.5, 0.5, max(3, int(np.ceil(0.1 / step)) + 1))
+    R = grasps.tcp[:, :3, :3]
+    P = grasps.tcp[:, :3, 3]
+    X, Z = R[:, :, 0], R[:, :, 2]
+    half = 0.5 * grasps.aperture + 0.5 * step  # just inside the finger, not on its face
+    # fingertip columns: ±half along X, 0 … grasp_depth along Z
+    sides = np.array([-1.0, 1.0])
+    cols = (P[:, None, None, :] + sides[None, :, None, None] * half[:, None, None, None]
+            * X[:, None, None, :] + depth_steps[None, None, :, None] * Z[:, None, None, :])
+    cols = cols.reshape(n, -1, 3)
+    # EGA 2: the closed fingers open across the inside, at the plane and below
+    opening = (P[:, None, None, :] + across[None, :, None, None]
+               * grasps.parent_distance[:, None, None, None] * X[:, None, None, :]
+               + depth_steps[None, None, :, None] * Z[:, None, None, :]).reshape(n, -1, 3)
+    opens = (grasps.sense == OPEN)[:, None, None]
+    opening = np.where(opens, opening, np.nan)
+    return np.concatenate([cols, opening], axis=1)
+
+
+def has_room(grasps: Oppositions, occupancy: OccupancyMap, primitives: PrimitiveSet,
+             grasp_depth: float, contact_radius: float = 0.01) -> NDArray[np.bool_]:
+    """(N,) the grasp's virtual fingers have room (see the module docstring)."""
+    n = len(grasps)
+    if n == 0:
+        return np.zeros(0, dtype=bool)
+    pts = finger_samples(grasps, grasp_depth, 0.5 * occupancy.resolution)
+    s = pts.shape[1]
+    flat = pts.reshape(-1, 3)
+    finite = np.all(np.isfinite(flat), axis=1)
+    occupied = np.zeros(len(flat), dtype=bool)
+    occupied[finite] = occupancy.occupied_at(flat[finite])
+    hit = np.flatnonzero(occupied)
+    if len(hit) and len(primitives) and contact_radius > 0:
+        hit = hit[~_near_own_contours(flat[hit], hit // s, grasps, primitives,
+                                      contact_radius + 0.5 * occupancy.resolution)]
+    blocked = np.zeros(n, dtype=bool)
+    blocked[hit // s] = True
+    return ~blocked
+
+
+def _near_own_contours(points: FloatArray, grasp: NDArray[np.int64], grasps: Oppositions,
+                       primitives: PrimitiveSet, radius: float, k: int = 8) -> NDArray[np.bool_]:
+    """(M,) each point lies within ``radius`` [m] of a primitive of its grasp's two contours."""
+    from scipy.spatial import cKDTree
+
+    contour_of = np.full(len(primitives) + 1, -1, dtype=np.int64)
+    for c, members in enumerate(primitives.contours):
+        contour_of[members] = c
+    k = min(k, len(primitives))
+    _, idx = cKDTree(primitives.position).query(points, k=k, distance_upper_bound=radius)
+    idx = np.asarray(idx).reshape(len(points), k)
+    near_contour = contour_of[np.minimum(idx, len(primitives))]  # missing → -1
+    own = grasps.contours[grasp]  # (M, 2)
+    return np.any((near_contour[:, :, None] == own[:, None, :]) & (near_contour[:, :, None] >= 0),
+                  axis=(1, 2))
+
+
+def own_contour_points(grasps: Oppositions, k: int, primitives: PrimitiveSet) -> FloatArray:
+    """(M, 3) positions of the primitives of grasp ``k``'s two contours [m]."""
+    cs = {int(c) for c in grasps.contours[k] if 0 <= c < len(primitives.contours)}
+    if not cs:
+        return np.zeros((0, 3))
+    return primitives.position[np.concatenate([primitives.contours[c] for c in sorted(cs)])]
