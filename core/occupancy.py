@@ -37,9 +37,11 @@ class OccupancyParams:
 
     resolution: float = 0.005
     """Voxel edge [m]; the coal octree uses the same cells."""
-    hidden_depth: float = 0.02
+    hidden_depth: float = 0.01
     """Thickness of the not-free band behind every seen surface, along the camera ray [m]
-    (0: only the seen surfaces; ``inf``: all hidden space)."""
+    (0: only the seen surfaces; ``inf``: all hidden space). 1 cm: pile rounds gave the same
+    GSR with 0 and 1 cm and fewer attempts with 2 cm (fingers beside a box's far face lie in
+    its shadow)."""
     margin: float = 0.08
     """The map covers the region of interest grown by this in x and y, and up to this above
     it [m], so a hand working at the region's border sees the objects beside it."""
