@@ -191,8 +191,9 @@ def _visible_points(surface: SeenSurface, region: FloatArray, resolution: float)
 
 
 def _mark_hidden_and_free(grid: OccupancyMap, surface: SeenSurface, hidden_depth: float) -> None:
-    """Voxel centres in front of the measured depth are FREE, behind it by at most
-    ``hidden_depth`` HIDDEN (the rest stays UNKNOWN). The camera coordinates are affine in the
+    """Voxel centres in front of the measured depth by more than half a voxel diagonal are
+    FREE, behind it by at most ``hidden_depth`` HIDDEN (the rest stays UNKNOWN; the SURFACE
+    voxels are marked after this). The camera coordinates are affine in the
     voxel indices, so they are summed per axis (float32) rather than stacked."""
     nx, ny, nz = grid.shape
     r = grid.resolution
@@ -219,7 +220,7 @@ def _mark_hidden_and_free(grid: OccupancyMap, surface: SeenSurface, hidden_depth
     band = np.float32(max(hidden_depth, float(tol)))
     with np.errstate(invalid="ignore"):
         grid.state[z < seen - tol] = FREE
-        grid.state[(z > seen + tol) & (z <= seen + band)] = HIDDEN
+        grid.state[(z > seen) & (z <= seen + band)] = HIDDEN
 
 
 def _clear_supports(grid: OccupancyMap, supports: Sequence[Support], margin: float) -> None:

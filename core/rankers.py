@@ -37,9 +37,25 @@ class RandomRanker:
         return context.rng.random(len(grasps))
 
 
+SCORE_RESOLUTION = 1e-6
+"""Scores that round to the same multiple of this are ties for :func:`rank`.
+
+Float noise must not order grasps: every top-down grasp scores R_S = 1 − O(1e-15), the
+residue of object tilts of ~1e-7 rad left by settling, and those residues differ from one
+physics build to the next (MuJoCo 4.0.1 and 4.1.0 settle the same scene to poses 0.4 µm
+apart). Ranked on the raw values, which of the dozens of top-down grasps comes first was
+decided by that noise. 1e-6 of the score is far below anything a ranker means (for R_S a tilt
+of 0.08° from vertical) and well above the solver noise (~1e-7)."""
+
+
 def rank(scores: NDArray) -> NDArray[np.int64]:
-    """Indices that sort ``scores`` best first; ties keep their input order."""
-    return np.argsort(-np.asarray(scores, dtype=float), kind="stable")
+    """Indices that sort ``scores`` best first; ties (scores equal at the resolution
+    :data:`SCORE_RESOLUTION`) keep their input order; NaN scores come last."""
+    s = np.asarray(scores, dtype=float)
+    with np.errstate(invalid="ignore", over="ignore"):
+        q = np.round(s / SCORE_RESOLUTION)
+    q = np.where(np.isfinite(s), q, s)  # ±inf stay ±inf
+    return np.argsort(-q, kind="stable")
 
 
 def _no_argument(cls: type) -> object:

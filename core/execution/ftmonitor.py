@@ -32,7 +32,10 @@ class CollisionThresholds:
     With a payload (``lift`` and ``held``) the thresholds are ``payload_force`` and
     ``payload_torque`` (carrying moves faster and farther, and a held object may turn a little
     between the fingers), scaled by the carried mass, (m_tool + m_payload) / m_tool: inertial
-    forces scale with it.
+    forces scale with it. While ``held``, the torque threshold also grows with the payload's
+    own gravity torque about the sensor, ``lever_torque · m_payload · g · |c_payload|``
+    (c the estimated centre of mass, perpendicular to gravity): a plate or a pot held by its rim
+    swings and its torque error grows with its lever arm, not with its mass alone.
 
     Attributes:
         force: |F_measured − F_gravity| [N], tool only.
@@ -40,6 +43,8 @@ class CollisionThresholds:
         payload_force: force threshold while something is held, before scaling [N].
         payload_torque: torque threshold while something is held, before scaling [N·m].
         max_payload: heaviest object the ``lift`` model explains [kg].
+        lever_torque: fraction of the held payload's gravity torque added to the torque
+            threshold (dimensionless).
         filter_time: time constant of the first-order low-pass on the wrench (a real F/T
             sensor's filter) [s].
     """
@@ -50,6 +55,7 @@ class CollisionThresholds:
     payload_torque: float = 1.1
     max_payload: float = 6.0
     filter_time: float = 0.01
+    lever_torque: float = 0.5
 
 
 DEFAULT_THRESHOLDS = CollisionThresholds()
@@ -112,7 +118,19 @@ class FTMonitor:
         m_tool = self.robot.interface.tool_mass
         mass = self.payload_mass if mode == "held" else self._pull / self.robot.gravity
         s = (m_tool + mass) / m_tool
-        return th.payload_force * s, th.payload_torque * s if mode == "held" else np.inf
+        if mode != "held":
+            return th.payload_force * s, np.inf
+        return th.payload_force * s, th.payload_torque * s + th.lever_torque * \
+            self.payload_lever_torque()
+
+    def payload_lever_torque(self) -> float:
+        """|m g × c| of the held payload about the sensor [N·m] (c its estimated centre of
+        mass; 0 when nothing is held)."""
+        if self.payload_mass <= 0:
+            return 0.0
+        up = self._up()
+        c = self.payload_com - (self.payload_com @ up) * up
+        return float(self.payload_mass * self.robot.gravity * np.linalg.norm(c))
 
     def exceeded(self, residual: tuple[float, float], mode: str = "free") -> bool:
         """True when either residual is above its threshold for ``mode``."""

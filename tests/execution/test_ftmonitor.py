@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import mujoco
 import numpy as np
+import pytest
 
 from ega.execution import DEFAULT_THRESHOLDS, GraspExecutor, top_grasp
 
@@ -41,6 +42,26 @@ def test_payload_is_estimated_and_thresholds_scale_with_it(rx60, world_with):
     m_tool = robot.interface.tool_mass
     assert f_free == DEFAULT_THRESHOLDS.force
     assert abs(f_held - DEFAULT_THRESHOLDS.payload_force * (m_tool + 0.35) / m_tool) < 0.1
+
+
+def test_the_held_torque_threshold_grows_with_the_payload_lever_arm(rx60, world_with):
+    world, robot = world_with("can")
+    g = top_grasp(world.objects[0], rx60.capabilities)
+    ex = GraspExecutor(robot)
+    assert ex.execute(g.tcp, g.aperture).label.value == "successful"
+    mon = ex.monitor
+    m_tool, th = robot.interface.tool_mass, DEFAULT_THRESHOLDS
+    base = th.payload_torque * (m_tool + mon.payload_mass) / m_tool
+    _, t_held = mon.limits("held")
+    assert t_held == pytest.approx(base + th.lever_torque * mon.payload_lever_torque())
+    # a can grasped on its axis hangs with a short lever; move its centre of mass 10 cm out
+    short = mon.payload_lever_torque()
+    assert short < 0.1 * mon.payload_mass * 9.81
+    up = mon._up()
+    side = np.cross(up, [1.0, 0.0, 0.0] if abs(up[0]) < 0.9 else [0.0, 1.0, 0.0])
+    mon.payload_com = mon.payload_com + 0.1 * side / np.linalg.norm(side)
+    assert mon.payload_lever_torque() > short + 0.05 * mon.payload_mass * 9.81
+    assert mon.limits("held")[1] > t_held
 
 
 def test_tool_mass_and_com_come_from_the_model(rx60):

@@ -1,0 +1,164 @@
+"""The planning world's occupancy map and the virtual-finger room check, on a synthetic view:
+a camera 1 m above the floor looking straight down at a solid box and a hollow cup."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from ega.camera import CameraModel
+from ega.clearance import has_room
+from ega.geometry.oppositions import CLOSE, OPEN, Oppositions
+from ega.occupancy import (
+    EDGE,
+    FREE,
+    HIDDEN,
+    SURFACE,
+    UNKNOWN,
+    OccupancyParams,
+    Support,
+    build_occupancy,
+)
+from ega.primitives import PrimitiveSet
+from ega.surfaces import SeenSurface, decode_depth, encode_depth
+
+W, H, F = 320, 240, 300.0
+BOX = (0.0, 0.0, 0.05, 0.10)  # centre x, y, half-size, height [m]
+CUP = (0.2, 0.0, 0.04, 0.08, 0.004)  # centre x, y, radius, height, wall [m]
+REGION = np.array([[-0.15, -0.15, 0.0], [0.3, 0.15, 0.2]])
+FLOOR = Support((-1.0, -1.0, -0.1), (1.0, 1.0, 0.0))
+
+
+def camera() -> CameraModel:
+    T = np.eye(4)
+    T[:3, :3] = np.diag([1.0, -1.0, -1.0])  # x right, y down = −y world, z forward = down
+    T[:3, 3] = (0.1, 0.0, 1.0)
+    K = np.array([[F, 0, W / 2 - 0.5], [0, F, H / 2 - 0.5], [0, 0, 1]])
+    return CameraModel(K, W, H, T)
+
+
+def scene_depth(cam: CameraModel) -> np.ndarray:
+    """Exact depth of floor, box and cup along each pixel's ray (ray casting)."""
+    u, v = np.meshgrid(np.arange(W), np.arange(H))
+    rays = cam.rays(np.column_stack([u.ravel(), v.ravel()]))
+    C = cam.position
+    best = np.full(len(rays), np.inf)
+
+    def hit_plane(z0: float, inside) -> None:
+        t = (z0 - C[2]) / rays[:, 2]
+        p = C + t[:, None] * rays
+        ok = (t > 0) & inside(p) & (t < best)
+        best[ok] = t[ok]
+
+    bx, by, bh, bz = BOX
+    hit_plane(0.0, lambda p: np.ones(len(p), bool))
+    hit_plane(bz, lambda p: (abs(p[:, 0] - bx) <= bh) & (abs(p[:, 1] - by) <= bh))
+    cx, cy, r, ch, wall = CUP
+    rho = lambda p: np.hypot(p[:, 0] - cx, p[:, 1] - cy)  # noqa: E731
+    hit_plane(ch, lambda p: (rho(p) <= r) & (rho(p) >= r - wall))  # the rim
+    hit_plane(0.005, lambda p: rho(p) < r - wall)  # the cup's bottom, seen through the opening
+    depth = best * rays[:, 2] * -1.0  # distance along the optical axis (world −z)
+    return depth.reshape(H, W).astype(np.float32)
+
+
+@pytest.fixture(scope="module")
+def surface() -> SeenSurface:
+    cam = camera()
+    return SeenSurface(scene_depth(cam), cam, "synthetic")
+
+
+@pytest.fixture(scope="module")
+def grid(surface):
+    return build_occupancy(surface, REGION, None, [FLOOR], OccupancyParams(hidden_depth=0.01))
+
+
+def test_surfaces_hidden_band_free_and_unknown(grid):
+    bx, by, _, bz = BOX
+    state = grid.state_at(np.array([
+        [bx, by, bz + 0.001],    # the box top
+        [bx, by, bz - 0.007],    # just behind it: the hidden band
+        [bx, by, bz - 0.05],     # deep inside the box: unknown
+        [bx, by, bz + 0.05],     # above it: seen free
+        [0.0, 0.12, 0.05],       # beside the box, in front of the floor: free
+    ]))
+    assert list(state) == [SURFACE, HIDDEN, UNKNOWN, FREE, FREE]
+
+
+def test_the_floor_is_left_to_its_support_box(grid):
+    assert grid.state_at(np.array([[0.0, 0.12, 0.002]]))[0] == FREE
+    assert grid.counts()["surface"] > 100
+
+
+def test_edges_are_kept_where_no_depth_was_measured(surface):
+    nan = SeenSurface(np.full((H, W), np.nan, np.float32), surface.camera)
+    g = build_occupancy(nan, REGION, np.array([[0.05, 0.05, 0.1]]), [FLOOR])
+    assert g.state_at(np.array([[0.05, 0.05, 0.1]]))[0] == EDGE
+    assert g.counts().get("surface", 0) == 0
+
+
+def test_a_too_large_region_is_refused_with_its_size(surface):
+    with pytest.raises(ValueError, match="max_voxels"):
+        build_occupancy(surface, np.array([[-5, -5, 0], [5, 5, 2]]), None, [],
+                        OccupancyParams(resolution=0.001))
+
+
+def test_depth_round_trips_through_the_memory_encoding(surface):
+    back = decode_depth(encode_depth(surface.depth))
+    assert back.shape == surface.depth.shape
+    assert np.nanmax(np.abs(back - surface.depth)) <= 0.0005 + 1e-6
+
+
+def _grasp(P, X, Z, aperture, parent_distance, ega, sense=CLOSE) -> Oppositions:
+    X, Z = np.asarray(X, float), np.asarray(Z, float)
+    T = np.eye(4)
+    T[:3, 0], T[:3, 2], T[:3, 1] = X, Z, np.cross(Z, X)
+    T[:3, 3] = P
+    return Oppositions(tcp=T[None], aperture=np.array([aperture]),
+                       sense=np.array([sense], np.int8), ega=np.array([ega], np.int8),
+                       parents=np.array([[0, 1]]), contours=np.array([[0, 1]]),
+                       normal=np.array([[0.0, 0.0, 1.0]]),
+                       parent_distance=np.array([parent_distance]), source=np.array([0]))
+
+
+def _edges(a, b) -> PrimitiveSet:
+    """Two straight contours along y through the points a and b."""
+    ys = np.linspace(-0.04, 0.04, 9)
+    pa = np.column_stack([np.full(9, a[0]), a[1] + ys, np.full(9, a[2])])
+    pb = np.column_stack([np.full(9, b[0]), b[1] + ys, np.full(9, b[2])])
+    return PrimitiveSet.from_arrays(np.vstack([pa, pb]), np.tile([0.0, 1.0, 0.0], (18, 1)),
+                                    [np.arange(9), np.arange(9, 18)], np.array([0.1, 0, 1]))
+
+
+def test_ega2_needs_an_empty_inside(grid):
+    down = (0.0, 0.0, -1.0)
+    bx, by, bh, bz = BOX
+    box = _edges((bx - bh, by, bz), (bx + bh, by, bz))
+    on_box = _grasp((bx, by, bz), (1, 0, 0), down, 0.0, 2 * bh, 2, OPEN)
+    assert not has_room(on_box, grid, box, grasp_depth=0.02)[0]
+    cx, cy, r, ch, _ = CUP
+    cup = _edges((cx - r, cy, ch), (cx + r, cy, ch))
+    in_cup = _grasp((cx, cy, ch), (1, 0, 0), down, 0.0, 2 * r, 2, OPEN)
+    assert has_room(in_cup, grid, cup, grasp_depth=0.02)[0]
+
+
+def test_ega1_beside_a_box_has_room_and_not_when_too_tight(grid):
+    bx, by, bh, bz = BOX
+    box = _edges((bx - bh, by, bz), (bx + bh, by, bz))
+    down = (0.0, 0.0, -1.0)
+    around = _grasp((bx, by, bz), (1, 0, 0), down, 2 * bh + 0.02, 2 * bh, 1)
+    assert has_room(around, grid, box, grasp_depth=0.02)[0]
+    # fingers inside the box's outline go into its top face
+    inside = _grasp((bx, by, bz), (1, 0, 0), down, 2 * bh - 0.04, 2 * bh, 1)
+    assert not has_room(inside, grid, box, grasp_depth=0.02)[0]
+
+
+def test_ega3_pinch_fits_a_thin_rim_not_a_solid_edge(grid):
+    down = (0.0, 0.0, -1.0)
+    bx, by, bh, bz = BOX
+    box = _edges((bx + bh, by, bz), (bx - bh, by, bz))
+    on_box_edge = _grasp((bx + bh, by, bz), (-1, 0, 0), down, 0.03, 2 * bh, 3)
+    assert not has_room(on_box_edge, grid, box, grasp_depth=0.02)[0]
+    cx, cy, r, ch, wall = CUP
+    cup = _edges((cx + r - wall / 2, cy, ch), (cx - r, cy, ch))
+    on_rim = _grasp((cx + r - wall / 2, cy, ch), (-1, 0, 0), down, 0.03, 2 * r, 3)
+    assert has_room(on_rim, grid, cup, grasp_depth=0.02)[0]
