@@ -1,4 +1,4 @@
-"""Room for the virtual fingers: each EGA checked against the occupancy map (docs/planning-world.md).
+"""Room for the virtual fingers: each EGA checked against the occupancy map.
 
 An addition to the paper's method, in the core's own terms of two virtual fingers, before any
 robot is asked: a grasp has room when the paths of its two virtual fingertips — from the grasp
@@ -10,7 +10,8 @@ its parents is empty at the grasp plane (the closed fingers go down there and op
 - EGA 2 only where the inside of the contour is empty (a cup's opening, not a box's lid);
 - EGA 3 and 4 only where the finger that goes inside or below has room (a rim, a thin wall).
 
-Cells within ``contact_radius`` of the grasp's own contours (the edges it grasps) do not count.
+Cells within ``contact_radius`` of the grasp's own contours (the edges it grasps) do not count
+(docs/planning-world.md).
 """
 
 from __future__ import annotations

@@ -331,6 +331,7 @@ class Exploration:
             stored = {k: run.config.get(k) for k in ("embodiment", "scene", "seed", "backend",
                                                      "ranker")}
             stored["free_gripper"] = bool(run.config.get("free_gripper", False))
+            stored["planning_world"] = run.config.get("planning_world", "edges")
             wanted = {k: getattr(cfg, k) for k in stored}
             if stored != wanted:
                 raise EgaError(f"{cfg.memory}: the unfinished run {run.id} was {stored}, "
@@ -365,8 +366,19 @@ class Exploration:
             timings={**timer.seconds, **{f"filter_{k}": v for k, v in
                                          filtered.timer.seconds.items()}},
             grasps=grasps, scores=scores, features=features, verdicts=filtered.verdict,
-            primitives=primitives_to_dict(prims))
+            primitives=primitives_to_dict(prims), surface=self._stored_surface(prims, filtered))
         return ids
+
+    @staticmethod
+    def _stored_surface(prims: PrimitiveSet, filtered: Any) -> Any:
+        """The capture's seen surface, cropped to the image of the occupancy map's region."""
+        from ega.memory import crop_surface
+
+        if prims.surface is None:
+            return None
+        occ = getattr(filtered, "occupancy", None)
+        window = None if occ is None else prims.surface.window_of(occ.lower, occ.upper)
+        return crop_surface(prims.surface, window)
 
 
 def _versions() -> dict[str, str]:

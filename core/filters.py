@@ -27,8 +27,8 @@ from ega.collision import FLOOR, CollisionWorld, SurfaceBox
 from ega.geometry.oppositions import Oppositions
 from ega.kinematics import Kinematics
 from ega.occupancy import OccupancyMap
-from ega.primitives import PrimitiveSet
 from ega.planning import PlannerOptions, plan_path
+from ega.primitives import PrimitiveSet
 from ega.timing import StageTimer
 
 ACCEPTED, OUTSIDE_ROI, NO_ROOM, UNREACHABLE, TOOL_COLLISION, NO_PATH, NOT_EVALUATED = (
@@ -70,6 +70,7 @@ class FilterResult:
         paths: accepted index → (K, n) joint path from the current to the approach configuration.
         accepted: indices of the accepted hypotheses, best first.
         timer: seconds per filter.
+        occupancy: the planning world's occupancy map, when there was one (for the viewer).
     """
 
     verdict: NDArray[np.str_]
@@ -78,6 +79,7 @@ class FilterResult:
     paths: dict[int, NDArray[np.float64]]
     accepted: list[int]
     timer: StageTimer
+    occupancy: OccupancyMap | None = None
 
     @property
     def counts(self) -> dict[str, int]:
@@ -212,7 +214,8 @@ class GraspFilter:
             verdict[k] = ACCEPTED
             paths[int(k)] = plan.path  # type: ignore[assignment]
             accepted.append(int(k))
-        return FilterResult(verdict.astype(str), q_app, q_grasp, paths, accepted, timer)
+        return FilterResult(verdict.astype(str), q_app, q_grasp, paths, accepted, timer,
+                            self.occupancy)
 
 
 def _straight_end(kin: Kinematics, q_approach: NDArray, T: NDArray) -> NDArray | None:

@@ -21,11 +21,13 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from ega.camera import CameraModel
 from ega.errors import InputError
 from ega.features import FEATURE_NAMES
 from ega.geometry.oppositions import SENSE_NAMES, Oppositions
+from ega.surfaces import SeenSurface, decode_depth, encode_depth
 
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2
 LABELS = ("successful", "unstable", "unsuccessful", "collision", "aborted")
 """Sensed attempt labels; ``aborted`` = the attempt could not be carried out (no IK on the way,
 a diverging simulation): not a grasp outcome, left out of learning."""
@@ -68,8 +70,8 @@ CREATE TABLE IF NOT EXISTS hypotheses (
     score REAL NOT NULL,
     height REAL, normal_angle REAL, parent_distance REAL, camera_distance REAL,
     camera_angle REAL,               -- F1..F5 [m, rad, m, m, rad]
-    verdict TEXT NOT NULL            -- accepted | outside_roi | unreachable | tool_collision |
-                                     -- no_path | not_evaluated
+    verdict TEXT NOT NULL            -- accepted | outside_roi | no_room | unreachable |
+                                     -- tool_collision | no_path | not_evaluated
 );
 CREATE TABLE IF NOT EXISTS attempts (
     id INTEGER PRIMARY KEY,
@@ -89,7 +91,21 @@ CREATE TABLE IF NOT EXISTS attempts (
 );
 CREATE INDEX IF NOT EXISTS hypotheses_capture ON hypotheses(capture_id);
 CREATE INDEX IF NOT EXISTS attempts_run ON attempts(run_id);
+""" + """CREATE TABLE IF NOT EXISTS surfaces (
+    capture_id INTEGER PRIMARY KEY REFERENCES captures(id),
+    source TEXT NOT NULL,            -- how the backend measured it: rendered | disparity | ...
+    camera TEXT NOT NULL,            -- JSON: K, width, height, T_world_camera of the stored crop
+    depth BLOB NOT NULL              -- 16-bit PNG of the depth along the optical axis [mm]
+);
 """
+MIGRATIONS = {1: """CREATE TABLE IF NOT EXISTS surfaces (
+    capture_id INTEGER PRIMARY KEY REFERENCES captures(id),
+    source TEXT NOT NULL,
+    camera TEXT NOT NULL,
+    depth BLOB NOT NULL
+);
+PRAGMA user_version=2;"""}
+"""Schema version → the script that brings a file of that version to the next."""
 
 
 def _dumps(value: Any) -> str:
@@ -142,11 +158,14 @@ class EpisodicMemory:
             version = self.db.execute("PRAGMA user_version").fetchone()[0]
         except sqlite3.DatabaseError as exc:
             raise InputError(str(path), "file", f"is not an ega memory (SQLite: {exc})") from None
-        if version not in (0, SCHEMA_VERSION):
+        if version not in (0, SCHEMA_VERSION, *MIGRATIONS):
             raise InputError(str(path), "user_version",
                              f"schema {version}; this ega reads schema {SCHEMA_VERSION}")
         if version == 0:  # executescript commits on its own: a script of idempotent CREATEs
             self.db.executescript(SCHEMA + f"PRAGMA user_version={SCHEMA_VERSION};")
+        while version in MIGRATIONS:  # older files gain the new tables, nothing else changes
+            self.db.executescript(MIGRATIONS[version])
+            version = self.db.execute("PRAGMA user_version").fetchone()[0]
 
     def close(self) -> None:
         """Close the file."""
@@ -191,10 +210,12 @@ class EpisodicMemory:
     def add_capture(self, run_id: int, *, camera: dict[str, Any], counts: dict[str, int],
                     filter_counts: dict[str, int], timings: dict[str, float],
                     grasps: Oppositions, scores: NDArray, features: NDArray,
-                    verdicts: Sequence[str], primitives: dict[str, Any] | None = None
-                    ) -> tuple[int, list[int]]:
+                    verdicts: Sequence[str], primitives: dict[str, Any] | None = None,
+                    surface: SeenSurface | None = None) -> tuple[int, list[int]]:
         """Store a capture and its ranked hypotheses (``grasps`` best first) in one
-        transaction; returns the capture id and the hypothesis ids in the same order."""
+        transaction, with the backend's seen ``surface`` (best cropped to the region of
+        interest: :func:`crop_surface`); returns the capture id and the hypothesis ids in the
+        same order."""
         with self.transaction() as db:
             seq = db.execute("SELECT COUNT(*) FROM captures WHERE run_id=?",
                              (run_id,)).fetchone()[0]
@@ -219,7 +240,22 @@ class EpisodicMemory:
                 "camera_distance, camera_angle, verdict) "
                 "VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)")
             ids = [int(db.execute(insert, row).lastrowid or 0) for row in rows]
+            if surface is not None:
+                db.execute("INSERT INTO surfaces (capture_id, source, camera, depth) "
+                           "VALUES (?,?,?,?)", (capture_id, *_surface_row(surface)))
         return capture_id, ids
+
+    def surface(self, capture_id: int) -> SeenSurface | None:
+        """The surface stored with a capture (its crop around the region of interest), or
+        None."""
+        row = self.db.execute("SELECT source, camera, depth FROM surfaces WHERE capture_id=?",
+                              (capture_id,)).fetchone()
+        if row is None:
+            return None
+        cam = json.loads(row[1])
+        camera = CameraModel(np.array(cam["K"]), int(cam["width"]), int(cam["height"]),
+                             np.array(cam["T_world_camera"]))
+        return SeenSurface(decode_depth(row[2]), camera, row[0])
 
     def record_attempt(self, run_id: int, hypothesis_id: int, *, label: str, reason: str,
                        truth: dict[str, Any], sensing: dict[str, Any],
@@ -320,3 +356,29 @@ class EpisodicMemory:
                 writer.writerows(cur)
             written.append(path)
         return written
+
+
+def _surface_row(surface: SeenSurface) -> tuple[str, str, bytes]:
+    c = surface.camera
+    camera = {"K": c.K, "width": c.width, "height": c.height,
+              "T_world_camera": c.T_world_camera}
+    return surface.source, _dumps(camera), encode_depth(surface.depth)
+
+
+def crop_surface(surface: SeenSurface, window: tuple[int, int, int, int] | None
+                 ) -> SeenSurface:
+    """The part of ``surface`` inside the pixel ``window`` (u0, v0, u1, v1), as the image of a
+    camera whose principal point moved with the crop (the whole surface for None)."""
+    if window is None:
+        return surface
+    c = surface.camera
+    u0, v0 = max(0, window[0]), max(0, window[1])
+    u1, v1 = min(c.width, window[2]), min(c.height, window[3])
+    if u1 <= u0 or v1 <= v0:
+        return surface
+    K = c.K.copy()
+    K[0, 2] -= u0
+    K[1, 2] -= v0
+    return SeenSurface(surface.depth[v0:v1, u0:u1], CameraModel(K, u1 - u0, v1 - v0,
+                                                                 c.T_world_camera),
+                       surface.source)

@@ -1,6 +1,7 @@
 """The planning world's occupancy: a voxel map of a region built from what the camera sees.
 
-Every voxel of the region (edge ``resolution``) is, as seen from the camera (docs/planning-world.md):
+Every voxel of the region (edge ``resolution``) is, as seen from the camera
+(docs/planning-world.md):
 
 - ``SURFACE`` — a measured surface point lies in it;
 - ``EDGE`` — a reconstructed edge primitive lies in it (kept even where no depth was measured);

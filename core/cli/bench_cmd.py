@@ -6,9 +6,8 @@ from typing import Any
 
 import click
 
-from ega.cli.base import echo_json
-
 from ega.bench.protocols import VARIANTS as VARIANT_NAMES
+from ega.cli.base import echo_json
 
 OUTCOMES = ("successful", "unstable", "unsuccessful", "collision", "aborted")
 

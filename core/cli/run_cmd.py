@@ -33,10 +33,15 @@ def _progress(done: int, budget: int, label: str) -> None:
 @click.option("--resume", is_flag=True, help="Continue the last unfinished run in --memory.")
 @click.option("--max-accepted", type=click.IntRange(min=1), default=5, show_default=True,
               help="Hypotheses accepted per capture.")
+@click.option("--planning-world", type=click.Choice(["surfaces", "edges"]), default="surfaces",
+              show_default=True,
+              help="surfaces: occupancy map of what the backend sees, with the finger-room "
+                   "check (docs/planning-world.md); edges: the paper's, edge primitives only.")
 @click.option("--json", "as_json", is_flag=True, help="Print ega.run/1 JSON.")
 @click.option("--viz", is_flag=True, help="Show the run in meshcat (127.0.0.1).")
 def run(embodiment: str, scene: str, attempts: int, seed: int, backend: str, ranker: str,
-        memory_path: str, resume: bool, max_accepted: int, as_json: bool, viz: bool) -> None:
+        memory_path: str, resume: bool, max_accepted: int, planning_world: str, as_json: bool,
+        viz: bool) -> None:
     """Look, hypothesise, rank, filter, grasp, sense, remember — until the budget is spent."""
     from ega.cli.base import warn_broken_plugins
     from ega.exploration import Exploration, RunConfig
@@ -44,7 +49,7 @@ def run(embodiment: str, scene: str, attempts: int, seed: int, backend: str, ran
     warn_broken_plugins()
     config = RunConfig(embodiment=embodiment, scene=scene, attempts=attempts, seed=seed,
                        backend=backend, ranker=ranker, memory=memory_path,
-                       max_accepted=max_accepted)
+                       max_accepted=max_accepted, planning_world=planning_world)
     viewer = None
     if viz:
         from ega.viz import RunViewer  # type: ignore[attr-defined]

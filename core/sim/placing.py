@@ -89,7 +89,8 @@ def place_pile(objects: Sequence[ObjectDef], center: tuple[float, float],
                       f"{entry}[{i}]")  # type: ignore[arg-type]
         if z > 0 and p.z_range()[1] > max_height:
             turn = rng.uniform(0, 2 * math.pi)
-            base = (center[0] + 2 * radius * math.cos(turn), center[1] + 2 * radius * math.sin(turn))
+            base = (center[0] + 2 * radius * math.cos(turn),
+                    center[1] + 2 * radius * math.sin(turn))
             p = Placement(obj, (base[0] + r * math.cos(phi), base[1] + r * math.sin(phi), 0.0),
                           rpy, f"{entry}[{i}]")  # type: ignore[arg-type]
         out.append(p)

@@ -166,6 +166,35 @@ def draw_primitives(rec: SceneRecording, prims: PrimitiveSet, length: float = 0.
     return shapes.draw_segments(rec, f"{ROOT}/primitives", starts, ends, colors)
 
 
+SURFACE_COLOR = (0.55, 0.6, 0.7)
+HIDDEN_COLOR = (0.85, 0.35, 0.25)
+
+
+def draw_surface(rec: SceneRecording, prims: PrimitiveSet, max_points: int = 60000) -> int:
+    """What the backend saw of the surfaces (``/ega/surface``): its depth as a grey point
+    cloud, every few pixels so at most ``max_points`` are drawn. Returns the number drawn."""
+    if prims.surface is None:
+        rec.delete(f"{ROOT}/surface")
+        return 0
+    n = int(prims.surface.valid.sum())
+    stride = max(1, int(np.ceil(np.sqrt(n / max_points))))
+    pts = prims.surface.points(stride=stride)
+    return shapes.draw_points(rec, f"{ROOT}/surface", pts, SURFACE_COLOR, size=0.002)
+
+
+def draw_occupancy(rec: SceneRecording, occupancy: Any) -> int:
+    """The planning world's occupied voxels (``/ega/occupancy``): seen surfaces and edges grey,
+    the hidden band behind them red. Returns the number drawn."""
+    from ega.occupancy import EDGE, HIDDEN, SURFACE
+
+    seen = occupancy.centres(SURFACE, EDGE)
+    hidden = occupancy.centres(HIDDEN)
+    colors = np.vstack([np.tile(SURFACE_COLOR, (len(seen), 1)),
+                        np.tile(HIDDEN_COLOR, (len(hidden), 1))])
+    return shapes.draw_points(rec, f"{ROOT}/occupancy", np.vstack([seen, hidden]), colors,
+                              size=occupancy.resolution)
+
+
 def draw_contours(rec: SceneRecording, prims: PrimitiveSet) -> int:
     """The contours as polylines through their primitives, one colour each. Returns the
     number of segments."""

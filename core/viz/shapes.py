@@ -60,6 +60,19 @@ def draw_segments(rec: SceneRecording, path: str, starts: ArrayLike, ends: Array
     return n
 
 
+def draw_points(rec: SceneRecording, path: str, points: ArrayLike, colors: ArrayLike,
+                size: float = 0.003) -> int:
+    """One ``Points`` object of N points [m] at ``path``, ``size`` [m] each; ``colors`` one RGB
+    for all or (N, 3). Returns N."""
+    p = np.asarray(points, dtype=np.float32).reshape(-1, 3)
+    if len(p) == 0:
+        p = np.zeros((1, 3), np.float32)
+    c = _colors(colors, len(p)).astype(np.float32)
+    geom = mg.PointsGeometry(p.T.copy(), c.T.copy())
+    rec.set_object(path, mg.Points(geom, mg.PointsMaterial(size=size, vertexColors=True)))
+    return len(np.asarray(points).reshape(-1, 3))
+
+
 def draw_polyline(rec: SceneRecording, path: str, points: ArrayLike, color: ArrayLike) -> int:
     """An open polyline through (K, 3) points [m] in one colour. Returns K − 1 segments."""
     p = np.asarray(points, dtype=float).reshape(-1, 3)

@@ -97,6 +97,9 @@ class RunViewer:
             verdicts = None if filtered is None else [str(v) for v in filtered.verdict]
             self.hypotheses(grasps, verdicts)
         self._filtered = filtered
+        occupancy = getattr(filtered, "occupancy", None)
+        if occupancy is not None:
+            scene.draw_occupancy(self.recording, occupancy)
         if not self._framed:
             pts = [o.pose()[:3, 3] for o in world.objects]
             ws = getattr(self.embodiment, "workspace", None)
@@ -140,9 +143,11 @@ class RunViewer:
     # --- pieces ----------------------------------------------------------------------------
 
     def primitives(self, prims: PrimitiveSet) -> None:
-        """The primitives (``/ega/primitives``) and contours (``/ega/contours``)."""
+        """The primitives (``/ega/primitives``), contours (``/ega/contours``) and the seen
+        surface (``/ega/surface``, when the backend gives one)."""
         scene.draw_primitives(self.recording, prims)
         scene.draw_contours(self.recording, prims)
+        scene.draw_surface(self.recording, prims)
 
     def hypotheses(self, grasps: Oppositions, verdicts: Sequence[str] | None = None) -> int:
         """Gripper glyphs of ``grasps`` (best first), by EGA type or verdict; returns the

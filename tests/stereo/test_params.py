@@ -14,7 +14,7 @@ from ega.vision_backends.stereo import params as P
 from ega.vision_backends.stereo.pipeline import StereoBackend
 
 SECTIONS = (P.FilterParams, P.IDimParams, P.ExtractParams, P.MatchParams, P.ReconParams,
-            P.GroupParams)
+            P.GroupParams, P.DenseParams)
 
 
 @pytest.mark.parametrize("cls", SECTIONS, ids=lambda c: c.__name__)
@@ -36,7 +36,7 @@ def test_options_override_parameters() -> None:
 
 
 @pytest.mark.parametrize("key,value,message", [
-    ("filter.nope", "1", "unknown stereo parameter; valid: extract.border"),
+    ("filter.nope", "1", "unknown stereo parameter; valid: dense.block_size"),
     ("nope", "1", "unknown stereo parameter"),
     ("filter.wavelength", "long", "expected float"),
 ])

@@ -18,7 +18,7 @@ from ega.io.stereo_calibration import write_stereo_calibration
 from .synthetic import render, rig, tilted_quad
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
-STEREO_STAGES = {"rectify", "filter", "idim", "primitives2d", "match", "reconstruct",
+STEREO_STAGES = {"rectify", "dense", "filter", "idim", "primitives2d", "match", "reconstruct",
                  "contours", "refine", "output"}
 
 
