@@ -8,7 +8,8 @@ its parents is empty at the grasp plane (the closed fingers go down there and op
 
 - EGA 1 is kept when both fingers pass beside the object, not into a neighbour;
 - EGA 2 only where the inside of the contour is empty (a cup's opening, not a box's lid);
-- EGA 3 and 4 only where the finger that goes inside or below has room (a rim, a thin wall).
+- EGA 3 and 4 only where the finger that goes inside or below has room (a rim, a thin wall):
+  that finger's path must be *seen* free (the camera looked through it), not merely unknown.
 
 Cells within ``contact_radius`` of the grasp's own contours (the edges it grasps) do not count
 (docs/planning-world.md).
@@ -20,7 +21,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ega.geometry.oppositions import OPEN, Oppositions
-from ega.occupancy import OccupancyMap
+from ega.occupancy import EDGE, FREE, HIDDEN, SURFACE, OccupancyMap
 from ega.primitives import PrimitiveSet
 
 FloatArray = NDArray[np.float64]
@@ -60,15 +61,30 @@ def has_room(grasps: Oppositions, occupancy: OccupancyMap, primitives: Primitive
     s = pts.shape[1]
     flat = pts.reshape(-1, 3)
     finite = np.all(np.isfinite(flat), axis=1)
-    occupied = np.zeros(len(flat), dtype=bool)
-    occupied[finite] = occupancy.occupied_at(flat[finite])
-    hit = np.flatnonzero(occupied)
+    state = np.full(len(flat), FREE, dtype=np.uint8)
+    state[finite] = occupancy.state_at(flat[finite])
+    blocked = (state == SURFACE) | (state == EDGE) | (state == HIDDEN)
+    # the finger that goes inside (EGA 3: +X) or below (EGA 4: −X) needs space seen free
+    per_side = _column_length(grasp_depth, occupancy)
+    side = np.full(n, -1)
+    side[grasps.ega == 3], side[grasps.ega == 4] = 1, 0
+    sample_side = np.full((n, s), -2)
+    sample_side[:, :2 * per_side] = np.repeat([0, 1], per_side)[None, :]
+    strict = (sample_side == side[:, None]).reshape(-1)
+    blocked |= strict & finite & (state != FREE)
+    hit = np.flatnonzero(blocked)
     if len(hit) and len(primitives) and contact_radius > 0:
         hit = hit[~_near_own_contours(flat[hit], hit // s, grasps, primitives,
                                       contact_radius + 0.5 * occupancy.resolution)]
-    blocked = np.zeros(n, dtype=bool)
-    blocked[hit // s] = True
-    return ~blocked
+    out = np.ones(n, dtype=bool)
+    out[hit // s] = False
+    return out
+
+
+def _column_length(grasp_depth: float, occupancy: OccupancyMap) -> int:
+    """Samples along one fingertip's column (as :func:`finger_samples` makes them)."""
+    step = 0.5 * occupancy.resolution
+    return len(np.arange(0.0, grasp_depth + 1e-9, step)) if grasp_depth > 0 else 1
 
 
 def _near_own_contours(points: FloatArray, grasp: NDArray[np.int64], grasps: Oppositions,

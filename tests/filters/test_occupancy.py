@@ -162,3 +162,14 @@ def test_ega3_pinch_fits_a_thin_rim_not_a_solid_edge(grid):
     cup = _edges((cx + r - wall / 2, cy, ch), (cx - r, cy, ch))
     on_rim = _grasp((cx + r - wall / 2, cy, ch), (-1, 0, 0), down, 0.03, 2 * r, 3)
     assert has_room(on_rim, grid, cup, grasp_depth=0.02)[0]
+
+
+def test_ega4_lower_finger_needs_space_seen_free(grid):
+    bx, by, bh, bz = BOX
+    box = _edges((bx + bh, by, bz), (bx - bh, by, bz))
+    # fingers above and below the top face, approaching its +x edge from outside (−x into it)
+    side = _grasp((bx + bh, by, bz), (0, 0, 1), (-1, 0, 0), 0.03, 2 * bh, 4)
+    assert not has_room(side, grid, box, grasp_depth=0.02)[0]
+    # the same grasp with its lower finger in the open, above the floor beside the box
+    outside = _grasp((bx + bh + 0.05, by, 0.06), (0, 0, 1), (1, 0, 0), 0.03, 2 * bh, 4)
+    assert has_room(outside, grid, box, grasp_depth=0.02)[0]

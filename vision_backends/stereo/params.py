@@ -158,6 +158,89 @@ class GroupParams:
 
 
 @dataclass(frozen=True)
+class DenseParams:
+    """Dense depth of the surfaces for the planning world (module ``dense``): OpenCV's
+    semi-global matcher on the rectified pair, its left–right and uniqueness checks, then a
+    texture-support mask.
+
+    The simulator's floor and object faces are flat-coloured. There SGBM's smoothness term
+    carries the disparity of the nearest edge far into the textureless area: right inside a
+    face bounded by its own edges, wrong on the floor beside an object (a phantom surface at the
+    object's depth; unmasked, 43 % of the floor of the default scene got a depth and 78 % of
+    the measured pixels were > 2 cm off). So a depth is kept only at textured pixels
+    (``min_texture``, ``texture_radius``) and inside row spans between two textured pixels that
+    agree in depth (``span_*``), there interpolated linearly as a plane.
+    """
+
+    enabled: bool = True
+    """Compute the dense depth and attach it as the primitives' ``surface``
+    (``source="disparity"``); False skips the stage (``surface`` is None)."""
+    z_range: tuple[float, float] = (0.4, 2.0)
+    """Depth range searched [m]: disparities f·B/z_max … f·B/z_min (the number rounded up to a
+    multiple of 16). Narrower than ``match.z_range``: its 0.2–5 m would be 500 disparities at
+    1024 × 768. The simulated rigs see 0.5–1.6 m."""
+    max_width: int = 640
+    """Matching width [px]: both images are box-averaged by the smallest integer factor that
+    makes them at most this wide (1024 × 768 → 2, 640 × 480 → 1) and the depth is repeated
+    back onto the full pixel grid. SGBM's cost grows with width³ (pixels × disparities); the
+    simulated 1024 × 768 pair took 1.1 s at full scale, 0.1 s halved. 0: always full scale."""
+    block_size: int = 5
+    """SGBM matching block (odd) [px at the matching scale]."""
+    p1: float = 8.0
+    """P1 = this × channels × block² : SGBM's penalty for a disparity change of ±1 between
+    neighbours (OpenCV's recommended 8)."""
+    p2: float = 32.0
+    """P2 = this × channels × block² : SGBM's penalty for larger disparity jumps (32)."""
+    uniqueness_ratio: int = 10
+    """The best cost must beat the second best (more than one disparity away) by this [%]."""
+    lr_max_diff: int = 1
+    """Left–right consistency: a disparity d of the left image must agree within this with the
+    right image's disparity at u − d [px at the matching scale]. OpenCV's ``disp12MaxDiff``
+    (checked against the right disparities implied by the left winners — weak: on the
+    simulated pairs it removed nothing) and, with ``right_matcher``, a second SGBM run from the
+    right image. Negative disables both."""
+    right_matcher: bool = False
+    """Run SGBM on the mirrored pair too for the full left–right check (twice the time). On
+    the simulated scenes the texture mask already removes what it would; for real images
+    with occlusions and repetitive texture turn it on."""
+    speckle_window: int = 100
+    """Connected regions of similar disparity smaller than this are removed [px at the
+    matching scale]; 0 disables speckle filtering."""
+    speckle_range: int = 2
+    """Disparity variation allowed within one such region [px at the matching scale]."""
+    pre_filter_cap: int = 63
+    """Clip of SGBM's x-derivative pre-filter (OpenCV's default range 1–63)."""
+    mode: int = 0
+    """``cv2.STEREO_SGBM_MODE_*``: 0 SGBM (single pass, 5 directions), 1 HH (8 directions,
+    O(W·H·D) memory), 2 SGBM_3WAY, 3 HH4. On the simulated pair at half scale 0 took 0.1 s,
+    3 twice that, with the same accuracy."""
+    pad_left: bool = False
+    """Pad both images on the left by the largest disparity before matching, so that the left
+    image's first ≈ f·B/z_min columns (274 of 1024 px for the rx60 rig: there only floor),
+    which SGBM never matches, get a depth where the point is in the right image too. Costs
+    about a third more time."""
+    min_texture: float = 2.0
+    """A pixel is textured when its horizontal central difference (largest over the colour
+    channels) is at least this [grey levels / px at the matching scale]: SGBM matches on the
+    x-derivative, so edges parallel to the rows give it nothing."""
+    texture_radius: int = 0
+    """SGBM's depth is kept within this distance of a textured pixel [px at the matching
+    scale]. 0: only at textured pixels — each px more widens the band of an object's depth
+    on the floor around its silhouette (2: 18 % instead of 12 % of the measured pixels > 2 cm
+    off; default scene, rx60 rig)."""
+    span_max: int = 40
+    """Depth is kept, too, between two textured pixels with a depth on the same row that are
+    each at most this far away [px at the matching scale] and whose disparities agree within
+    ``span_tolerance``: the interior of a flat face bounded by its own edges, given the linear
+    interpolation of the two ends' disparities (a plane; SGBM's own fill is a staircase biased
+    towards one edge, 3.5 instead of 1.9 mm median error on the objects). 0 disables. Longer
+    spans bridge the floor between two objects at a similar depth."""
+    span_tolerance: float = 0.03
+    """Relative disparity (≈ depth) difference allowed between the two ends of a span; a slanted
+    face whose two edges differ more stays empty inside."""
+
+
+@dataclass(frozen=True)
 class StereoParams:
     """All parameters of the ``stereo`` backend."""
 
@@ -167,6 +250,11 @@ class StereoParams:
     match: MatchParams = field(default_factory=MatchParams)
     recon: ReconParams = field(default_factory=ReconParams)
     group: GroupParams = field(default_factory=GroupParams)
+    dense: DenseParams = field(default_factory=DenseParams)
+
+
+_BOOLEANS = {"true": True, "yes": True, "on": True, "1": True,
+             "false": False, "no": False, "off": False, "0": False}
 
 
 def _parse_value(key: str, kind: str, text: str) -> Any:
@@ -178,6 +266,11 @@ def _parse_value(key: str, kind: str, text: str) -> Any:
     try:
         if "None" in kind and text.strip().lower() == "none":
             return None
+        if kind.startswith("bool"):
+            word = text.strip().lower()
+            if word not in _BOOLEANS:
+                raise ValueError(word)
+            return _BOOLEANS[word]
         if kind.startswith("tuple"):
             return tuple(number(x) for x in text.split(","))
         if kind.startswith("int"):

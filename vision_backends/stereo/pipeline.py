@@ -3,6 +3,9 @@
 Each stage is timed (``ega.timing.StageTimer``); :meth:`StereoBackend.run` returns every
 intermediate result, :meth:`StereoBackend.perceive` only the :class:`~ega.primitives.PrimitiveSet`
 (world frame, colour sides as defined in ``ega.primitives``, ``pixel`` = left-image source).
+Beside the edges, the stage ``dense`` matches the rectified pair densely (SGBM,
+:mod:`~ega.vision_backends.stereo.dense`) and attaches the depth as the set's ``surface``
+(``source="disparity"``, the rectified left camera; ``dense.enabled=false`` skips it).
 """
 
 from __future__ import annotations
@@ -19,6 +22,7 @@ from ega.primitives import PrimitiveSet
 from ega.specs import Capture
 from ega.timing import StageTimer
 from ega.vision_backends.stereo.contours import link_contours
+from ega.vision_backends.stereo.dense import DenseDepth, dense_depth
 from ega.vision_backends.stereo.extract import Primitives2D, extract_primitives
 from ega.vision_backends.stereo.idim import intrinsic_dimensionality
 from ega.vision_backends.stereo.match import Matches, match
@@ -46,6 +50,8 @@ class StereoResult:
         links: (L, 2) accepted 2D links between output primitives.
         rectification: how the pair was rectified.
         seconds: time per stage [s].
+        dense: the dense match behind ``primitives.surface`` (None when ``dense.enabled`` is
+            off).
     """
 
     primitives: PrimitiveSet
@@ -57,6 +63,7 @@ class StereoResult:
     links: NDArray[np.int64]
     rectification: Rectification
     seconds: dict[str, float]
+    dense: DenseDepth | None = None
 
 
 def largest_sigma(cov: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -119,6 +126,10 @@ class StereoBackend:
         with timer.stage("rectify"):
             rect = make_rectification(capture.calibration)
             left, right = rect.apply(left, right)
+        dense = None
+        if p.dense.enabled:
+            with timer.stage("dense"):
+                dense = dense_depth(left, right, rect, p.dense)
         with timer.stage("filter"):
             mono = [monogenic(img, p.filter) for img in (left, right)]
         with timer.stage("idim"):
@@ -149,8 +160,10 @@ class StereoBackend:
                 color_middle=rec.color_middle, color_right=rec.color_right,
                 contours=tuple(contours), camera_position=rect.T_world_left[:3, 3].copy(),
                 pixel=pixel, direction_sigma=largest_sigma(rec.direction_cov),
-                position_sigma=largest_sigma(cov))
-        return StereoResult(prims, pl, pr, matches, rec, cov, links, rect, dict(timer.seconds))
+                position_sigma=largest_sigma(cov),
+                surface=None if dense is None else dense.surface())
+        return StereoResult(prims, pl, pr, matches, rec, cov, links, rect, dict(timer.seconds),
+                            dense)
 
     def perceive_debug(self, capture: Capture, timer: StageTimer | None = None
                        ) -> tuple[PrimitiveSet, dict[str, NDArray[np.uint8]]]:
