@@ -102,9 +102,9 @@ def metrics(rounds: Sequence[dict[str, Any]]) -> dict[str, Any]:
             "gsr": lifted / attempts if attempts else 0.0,
             "gsr_sensed": outcomes["successful"] / attempts if attempts else 0.0,
             "dr": removed / placed if placed else 0.0,
-            "gsr_ci": wilson(lifted, attempts),
-            "gsr_sensed_ci": wilson(outcomes["successful"], attempts),
-            "dr_ci": wilson(removed, placed),
+            "gsr_ci": list(wilson(lifted, attempts)),
+            "gsr_sensed_ci": list(wilson(outcomes["successful"], attempts)),
+            "dr_ci": list(wilson(removed, placed)),
             "collision_rate": outcomes["collision"] / attempts if attempts else 0.0,
             "seconds": wall, "attempts_per_min": 60.0 * attempts / wall if wall else 0.0,
             "errors": sum("error" in r for r in rounds)}

@@ -63,6 +63,16 @@ class RobotAttachment:
             return self.model
         return mujoco.MjSpec.from_file(str(self.model))
 
+    def spec_to_attach(self) -> mujoco.MjSpec:
+        """A robot ``MjSpec`` that one world may own: a copy when :attr:`model` is a spec.
+
+        MuJoCo attaches a child spec by reference, and a spec attached by reference cannot be
+        attached again ("Child spec is already attached by reference"): a second world built
+        from the same attachment (a scene drawn again, a rebuilt world) would fail."""
+        if isinstance(self.model, mujoco.MjSpec):
+            return self.model.copy()
+        return self.spec()
+
 
 def object_body_name(index: int, obj: ObjectDef) -> str:
     """Body name of the ``index``-th object."""
@@ -87,7 +97,7 @@ def build_spec(scene: Scene, robot: RobotAttachment | None = None) -> mujoco.MjS
         T = np.asarray(robot.base_pose, float)
         frame = spec.worldbody.add_frame(pos=T[:3, 3].tolist(),
                                          quat=list(matrix_to_quat(T[:3, :3])))
-        spec.attach(robot.spec(), prefix=robot.prefix, frame=frame)
+        spec.attach(robot.spec_to_attach(), prefix=robot.prefix, frame=frame)
     return spec
 
 

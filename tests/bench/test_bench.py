@@ -88,3 +88,12 @@ def test_compare_on_a_pile_round(tmp_path):
     for variant in ("ega+verticality", "ega+random", "antipodal"):
         assert variant in result.stdout
     assert len(list((tmp_path / "pile").rglob("*.db"))) == 3
+
+
+def test_wilson_interval_matches_the_closed_form():
+    from ega.bench.runner import wilson
+
+    lo, hi = wilson(8, 10)
+    assert abs(lo - 0.4902) < 1e-3 and abs(hi - 0.9433) < 1e-3
+    assert wilson(0, 20)[0] == 0.0 and 0.15 < wilson(0, 20)[1] < 0.17
+    assert wilson(0, 0) == (0.0, 1.0)

@@ -71,6 +71,10 @@ def test_run_cli_json(tmp_path):
     assert set(data["seconds"]) == {"total", "perception", "hypotheses", "filtering",
                                     "execution"}
     assert data["objects"] >= 1 and data["hypotheses"] > 0
+    assert data["backend"] == "oracle" and data["planning_world"] == "surfaces"
+    # the last capture's filter funnel, in one line, in filter order
+    assert data["funnel"].startswith(f"{data['funnel'].split()[0]} hypotheses")
+    assert data["funnel"].endswith("accepted") and "\n" not in data["funnel"]
 
 
 def test_unknown_embodiment_is_one_line(tmp_path):

@@ -173,3 +173,12 @@ def test_ega4_lower_finger_needs_space_seen_free(grid):
     # the same grasp with its lower finger in the open, above the floor beside the box
     outside = _grasp((bx + bh + 0.05, by, 0.06), (0, 0, 1), (1, 0, 0), 0.03, 2 * bh, 4)
     assert has_room(outside, grid, box, grasp_depth=0.02)[0]
+
+
+def test_the_funnel_names_every_rejecting_filter_in_order():
+    from ega.filters import FilterResult
+    from ega.timing import StageTimer
+
+    verdict = np.array(["outside_roi"] * 3 + ["no_room"] * 2 + ["accepted"])
+    r = FilterResult(verdict, np.zeros((6, 1)), np.zeros((6, 1)), {}, [5], StageTimer())
+    assert r.funnel() == "6 hypotheses, 3 outside roi, 2 no room, 1 accepted"
