@@ -175,6 +175,8 @@ def robot_world(embodiment: object, scene: Scene | str | Path, *, seed: int | No
     region = placement_region(emb, interface)
     spec = None if isinstance(scene, Scene) else scene
     for redraw in range(MAX_REDRAWS + 1):
+        if redraw:  # a compiled world keeps its robot spec attached: take a fresh one
+            interface = emb.simulation()
         if spec is not None:
             scene = load_scene(spec, seed=seed, workspace=region, redraw=redraw)
         placed = place_on(scene, interface.table, region)  # type: ignore[arg-type]
