@@ -13,6 +13,7 @@ EGA_COLORS: dict[int, tuple[float, float, float]] = {
 VERDICT_COLORS: dict[str, tuple[float, float, float]] = {
     "accepted": (0.10, 0.90, 0.10),         # green
     "outside_roi": (0.55, 0.55, 0.55),      # grey
+    "no_room": (0.95, 0.50, 0.10),          # orange
     "unreachable": (1.00, 0.90, 0.00),      # yellow
     "tool_collision": (0.95, 0.10, 0.10),   # red
     "no_path": (0.55, 0.30, 0.10),          # brown

@@ -101,7 +101,7 @@ def test_hypotheses_one_glyph_each_coloured_by_type_then_verdict() -> None:
         col = attribute(rec, f"/ega/hypotheses/{k}", "color")
         np.testing.assert_allclose(col, np.tile(EGA_COLORS[int(grasps.ega[k])], (8, 1)),
                                    atol=1e-6)
-    verdicts = list(VERDICTS) + ["accepted", "tool_collision"]
+    verdicts = (list(VERDICTS) + ["accepted", "tool_collision"])[:8]
     scene.draw_hypotheses(rec, grasps, verdicts, limit=7)  # replaces the earlier glyphs
     assert rec.children("/ega/hypotheses") == [str(k) for k in range(7)]
     for k in range(7):
