@@ -69,7 +69,7 @@ def draw_points(rec: SceneRecording, path: str, points: ArrayLike, colors: Array
         p = np.zeros((1, 3), np.float32)
     c = _colors(colors, len(p)).astype(np.float32)
     geom = mg.PointsGeometry(p.T.copy(), c.T.copy())
-    rec.set_object(path, mg.Points(geom, mg.PointsMaterial(size=size, vertexColors=True)))
+    rec.set_object(path, mg.Points(geom, mg.PointsMaterial(size=size)))  # vertex colours
     return len(np.asarray(points).reshape(-1, 3))
 
 

@@ -153,3 +153,14 @@ def test_run_viewer_capture_and_attempt(world, prims, robot) -> None:
     assert rec.children("/ega/attempts") == ["0", "1"]
     viewer.robot(robot.home)
     assert rec.has("/ega/robot")
+
+
+def test_surface_and_occupancy_are_drawn_as_coloured_points() -> None:
+    from ega.occupancy import EDGE, HIDDEN, SURFACE, OccupancyMap
+
+    state = np.zeros((4, 4, 4), np.uint8)
+    state[0, 0, 0], state[1, 1, 1], state[2, 2, 2] = SURFACE, EDGE, HIDDEN
+    rec = SceneRecording()
+    assert scene.draw_occupancy(rec, OccupancyMap((0, 0, 0), 0.01, state)) == 3
+    obj = rec.object_at("/ega/occupancy")
+    assert obj is not None and "Points" in repr(obj)
