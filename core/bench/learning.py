@@ -74,6 +74,13 @@ class LearningRound(Round):
         """The round's ranker value."""
         return self.ranker_value
 
+    @property
+    def planning_world(self) -> str:
+        """The default planning world (``ega run``'s)."""
+        from ega.exploration import RunConfig
+
+        return RunConfig.planning_world
+
 
 def scene_of(number: int, seed: int) -> str:
     """The scene of round ``number`` seeded ``seed`` (``pile:K``/``packed:K`` carry the seed)."""

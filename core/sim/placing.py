@@ -77,22 +77,33 @@ def place_pile(objects: Sequence[ObjectDef], center: tuple[float, float],
                entry: str = "pile", max_height: float = PILE_MAX_HEIGHT) -> list[Placement]:
     """A heap: random orientations within ``radius`` [m] of ``center``, stacked in height so
     nothing overlaps before the drop (each starts ``gap`` [m] above the one below). An object
-    that would reach above ``max_height`` [m] starts a second heap beside the first, 2·radius
-    away in a random direction."""
+    that would reach above ``max_height`` [m] is dropped beside the heap instead
+    (:func:`beside`)."""
     out: list[Placement] = []
     z = 0.0
-    base = center
     for i, obj in enumerate(objects):
         rpy = tuple(float(a) for a in rng.uniform(-math.pi, math.pi, 3))
         r, phi = radius * math.sqrt(rng.uniform()), rng.uniform(0, 2 * math.pi)
-        p = Placement(obj, (base[0] + r * math.cos(phi), base[1] + r * math.sin(phi), z), rpy,
-                      f"{entry}[{i}]")  # type: ignore[arg-type]
-        if z > 0 and p.z_range()[1] > max_height:
-            turn = rng.uniform(0, 2 * math.pi)
-            base = (center[0] + 2 * radius * math.cos(turn),
-                    center[1] + 2 * radius * math.sin(turn))
-            p = Placement(obj, (base[0] + r * math.cos(phi), base[1] + r * math.sin(phi), 0.0),
-                          rpy, f"{entry}[{i}]")  # type: ignore[arg-type]
-        out.append(p)
-        z = p.z_range()[1] + gap
+        p = Placement(obj, (center[0] + r * math.cos(phi), center[1] + r * math.sin(phi), z),
+                      rpy, f"{entry}[{i}]")  # type: ignore[arg-type]
+        moved = beside(p, out, center, rng, 0.0) if z > 0 and p.z_range()[1] > max_height \
+            else None
+        out.append(moved or p)
+        if moved is None:
+            z = p.z_range()[1] + gap
     return out
+
+
+def beside(p: Placement, placed: Sequence[Placement], center: tuple[float, float],
+           rng: np.random.Generator, z: float, reach: float = 0.12, tries: int = 40
+           ) -> Placement | None:
+    """``p`` moved to height ``z`` [m] at a random spot up to ``reach`` [m] from ``center``
+    where it overlaps nothing ``placed``; None when ``tries`` spots all overlap."""
+    for k in range(tries):
+        d = reach * (0.3 + 0.7 * (k + 1) / tries)
+        a = rng.uniform(0, 2 * math.pi)
+        q = Placement(p.obj, (center[0] + d * math.cos(a), center[1] + d * math.sin(a), z),
+                      p.rpy, p.entry)
+        if not any(q.overlaps(o) for o in placed):
+            return q
+    return None

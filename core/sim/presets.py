@@ -16,7 +16,6 @@ inside it, with the same random draws. The fixed ``default`` layout is centred o
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from pathlib import Path
 
@@ -24,7 +23,7 @@ import numpy as np
 
 from ega.errors import InputError, UnknownNameError
 from ega.sim import library
-from ega.sim.placing import PILE_MAX_HEIGHT, PlacementError, place_growing, place_pile
+from ega.sim.placing import PILE_MAX_HEIGHT, PlacementError, beside, place_growing, place_pile
 from ega.sim.scene import Placement, Scene, Workspace
 
 PRESET_FORMS = ["default", "single:<object>[@K]", "clutter:<N>", "complex-1", "complex-2",
@@ -160,10 +159,12 @@ def complex_scene(k: int, region: Workspace | None = None) -> Scene:
         p = Placement(obj, (float(xy[0]), float(xy[1]), top),
                       (0.0, 0.0, float(rng.uniform(-math.pi, math.pi))),
                       f"complex[{n_floor + i}]")
+        moved = None
         if top > floor_top and p.z_range()[1] > PILE_MAX_HEIGHT:  # not onto the waiting hand
-            p = dataclasses.replace(p, position=(p.position[0], p.position[1], floor_top))
-        above.append(p)
-        top = p.z_range()[1] + 0.01
+            moved = beside(p, above, (cx, cy), rng, floor_top, reach=0.1)
+        above.append(moved or p)
+        if moved is None:
+            top = p.z_range()[1] + 0.01
     return Scene(f"complex-{k}", seed, tuple(floor + above), workspace=ws)
 
 
