@@ -52,12 +52,38 @@ def test_one_outcome_class_is_reported_not_raised(tmp_path):
     assert "unsuccessful or collision" in result["evaluation"]["skipped"]
 
 
+SEEDED = 3
+"""The tiny bench's learner gets this many synthetic successful and as many unsuccessful
+attempts besides the bench's own."""
+
+
 @pytest.fixture(scope="module")
 def tiny(tmp_path_factory):
-    """A tiny bench: 3 training rounds, 1 held-out round per ranker, 2 attempts each."""
+    """A tiny bench: 3 training rounds, 1 held-out round per ranker, 2 attempts each.
+
+    Whether the bench's own 6 training attempts hold both outcomes (learning needs both) says
+    nothing about the pipeline: it depends on how well the robot grasps, which every physics
+    version and every better filter changes (all 6 failed with MuJoCo 4.1.0 while float noise
+    ordered tied grasps; all 6 succeeded with 4.0.1 once the planning world held the seen
+    surfaces). So the learner trains on the bench's memories plus fixed ones of SEEDED
+    successful and SEEDED unsuccessful synthetic attempts: the learned leg always runs, and
+    on the bench's own attempts too.
+    """
+    from tests.learning.test_learning import filled_memory
+
     out = tmp_path_factory.mktemp("learning")
+    seeded = [out / "seeded-successful.db", out / "seeded-unsuccessful.db"]
+    for path, label in zip(seeded, ("successful", "unsuccessful"), strict=True):
+        filled_memory(path, SEEDED, only=label)
+    bench_learn = learning.learn
+
+    def learn_with_seeded(memories, model, seed=0):
+        assert len(memories) == 3 and all("/train/" in str(m) for m in memories)
+        return bench_learn([*memories, *seeded], model, seed)
+
     with pytest.MonkeyPatch.context() as mp:
         mp.setattr(learning, "MIN_TRAINABLE", 2)
+        mp.setattr(learning, "learn", learn_with_seeded)
         result = CliRunner().invoke(cli, ["bench", "learning", "--embodiment", EMBODIMENT,
                                           "--rounds", "3", "--attempts", "2", "--workers", "2",
                                           "--ucb", "0.5", "--out", str(out), "--json"])
@@ -76,7 +102,11 @@ def test_tiny_learning_bench_runs_end_to_end(tiny):
         assert sum(m["outcomes"].values()) == m["attempts"] <= 2
         assert sec["held_out"]["rankers"][name]["attempts"] == m["attempts"]
     assert sec["held_out"]["rankers"]["learned+ucb"]["ranker"].endswith(",ucb=0.5")
-    assert sec["training"]["rounds"] == 3 and 0 < sec["training"]["trainable"] <= 6
+    outcomes = sec["training"]["outcomes"]
+    own = outcomes["successful"] + outcomes["unsuccessful"] + outcomes["collision"]
+    assert sec["training"]["rounds"] == 3 and sec["training"]["errors"] == 0
+    assert 0 < own <= sec["training"]["attempts"] <= 6
+    assert sec["training"]["trainable"] == own + 2 * SEEDED  # the bench's attempts are used
     net = RBFNetwork.load(sec["model"])
     assert Path(sec["model"]).is_file() and net.metadata["training_size"] == \
         sec["training"]["trainable"]

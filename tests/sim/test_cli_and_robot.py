@@ -93,3 +93,17 @@ def test_a_robot_attaches_with_a_prefix_and_base_pose():
     assert not robot_geoms & world.object_geom_ids
     assert not robot_geoms & set(world.surface_geom_ids)
     world.close()
+
+
+def test_one_robot_attachment_builds_many_worlds():
+    """MuJoCo attaches a child spec by reference, once: every world attaches its own copy, so a
+    scene drawn again (or any rebuild) from the same attachment works, and the robot's spec is
+    left as it was."""
+    spec = mujoco.MjSpec.from_string(ARM)
+    robot = RobotAttachment(spec, np.eye(4), "arm/")
+    worlds = [build_world(load_scene("single:box_small"), robot, settle=False) for _ in range(3)]
+    assert [w.model.nu for w in worlds] == [1, 1, 1]
+    assert all(w.model.actuator(0).name == "arm/a1" for w in worlds)
+    assert robot.spec() is spec and spec.compile().actuator(0).name == "a1"
+    for w in worlds:
+        w.close()

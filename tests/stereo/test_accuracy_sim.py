@@ -86,9 +86,14 @@ def test_default_scene_accuracy(default_run) -> None:
 
 
 def test_hypotheses_agree_with_the_oracle(default_run) -> None:
-    """Most of the stereo top-20 exist among the oracle's hypotheses (measured 12 of 20); the
-    reverse is low by nature (measured 3 of 20): the oracle's best-ranked grasps are top-down
-    ones on horizontal rims and box tops, which edge stereo barely reconstructs."""
+    """Most of the stereo top-20 exist among the oracle's hypotheses (measured 15 of 20); the
+    reverse is low by nature (measured 2 of 20): the oracle's best-ranked grasps are top-down
+    ones on horizontal rims and box tops, which edge stereo barely reconstructs.
+
+    The oracle has about 80 top-down grasps here, all with R_S = 1 up to rounding: its top 20
+    are the first 20 of them in generation order (ties, :data:`ega.rankers.SCORE_RESOLUTION`),
+    the same with every MuJoCo version. Ranked on the raw scores, the 1e-15 residues of the
+    settled poses' tilts chose them instead: 3 of 20 matched with MuJoCo 4.0.1, 0 with 4.1.0."""
     _, prims, _, oracle = default_run
     ag = primitive_agreement(prims, oracle)
     assert ag.count_a >= 10 and ag.count_b > 100
