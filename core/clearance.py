@@ -21,7 +21,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ega.geometry.oppositions import OPEN, Oppositions
-from ega.occupancy import EDGE, FREE, HIDDEN, SURFACE, OccupancyMap
+from ega.occupancy import EDGE, FREE, HIDDEN, SUPPORT, SURFACE, OccupancyMap
 from ega.primitives import PrimitiveSet
 
 FloatArray = NDArray[np.float64]
@@ -63,7 +63,7 @@ def has_room(grasps: Oppositions, occupancy: OccupancyMap, primitives: Primitive
     finite = np.all(np.isfinite(flat), axis=1)
     state = np.full(len(flat), FREE, dtype=np.uint8)
     state[finite] = occupancy.state_at(flat[finite])
-    blocked = (state == SURFACE) | (state == EDGE) | (state == HIDDEN)
+    blocked = (state == SURFACE) | (state == EDGE) | (state == HIDDEN) | (state == SUPPORT)
     # the finger that goes inside (EGA 3: +X) or below (EGA 4: −X) needs space seen free
     per_side = _column_length(grasp_depth, occupancy)
     side = np.full(n, -1)

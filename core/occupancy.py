@@ -9,11 +9,13 @@ Every voxel of the region (edge ``resolution``) is, as seen from the camera
   solid just behind what is seen (objects have a thickness). Not free for fingers;
 - ``FREE`` — in front of the measured surface at its pixel (the ray passed through it);
 - ``UNKNOWN`` — deeper behind a surface than ``hidden_depth``, or at a pixel where nothing was
-  measured. Treated as free: one view cannot say more, and fingers must go somewhere.
+  measured. Treated as free: one view cannot say more, and fingers must go somewhere;
+- ``SUPPORT`` — inside a known support (floor, table) or within ``support_margin`` above its
+  top, where a surface cannot be told from a thin object's bottom. Not free for fingers, but not
+  in the octree either: the support is already in the planning world as a box.
 
-Points on or just above a known support (floor, table top) are the support itself, already in the
-planning world as a box, and are left out. Pure numpy; the collision checks use
-:meth:`OccupancyMap.occupied_centres` as a coal octree (:mod:`ega.collision`).
+Pure numpy; the collision checks use :meth:`OccupancyMap.occupied_centres` as a coal octree
+(:mod:`ega.collision`).
 """
 
 from __future__ import annotations
@@ -26,9 +28,9 @@ from numpy.typing import ArrayLike, NDArray
 
 from ega.surfaces import SeenSurface
 
-FREE, SURFACE, EDGE, HIDDEN, UNKNOWN = 0, 1, 2, 3, 4
+FREE, SURFACE, EDGE, HIDDEN, UNKNOWN, SUPPORT = 0, 1, 2, 3, 4, 5
 STATE_NAMES = {FREE: "free", SURFACE: "surface", EDGE: "edge", HIDDEN: "hidden",
-               UNKNOWN: "unknown"}
+               UNKNOWN: "unknown", SUPPORT: "support"}
 FloatArray = NDArray[np.float64]
 
 
@@ -109,9 +111,9 @@ class OccupancyMap:
         return out
 
     def occupied_at(self, points: ArrayLike) -> NDArray[np.bool_]:
-        """(N,) the point's voxel is not free for fingers (surface, edge or hidden)."""
+        """(N,) the point's voxel is not free for fingers (surface, edge, hidden or support)."""
         s = self.state_at(points)
-        return (s == SURFACE) | (s == EDGE) | (s == HIDDEN)
+        return (s == SURFACE) | (s == EDGE) | (s == HIDDEN) | (s == SUPPORT)
 
     def centres(self, *states: int) -> FloatArray:
         """(M, 3) centres of the voxels in any of ``states`` [m]."""
@@ -119,7 +121,8 @@ class OccupancyMap:
         return self.lower + (np.argwhere(mask) + 0.5) * self.resolution
 
     def occupied_centres(self) -> FloatArray:
-        """(M, 3) centres of the voxels that are not free for fingers [m]."""
+        """(M, 3) centres of the voxels that are not free for fingers [m], but for the
+        supports (boxes of their own in the planning world)."""
         return self.centres(SURFACE, EDGE, HIDDEN)
 
     def counts(self) -> dict[str, int]:
@@ -238,4 +241,4 @@ def _clear_supports(grid: OccupancyMap, supports: Sequence[Support], margin: flo
         hi = np.clip(hi, 0, [nx, ny, nz])
         if np.all(hi > lo):
             # the cells wholly below the support's top (+ margin) are the support
-            grid.state[lo[0]:hi[0], lo[1]:hi[1], lo[2]:hi[2]] = FREE
+            grid.state[lo[0]:hi[0], lo[1]:hi[1], lo[2]:hi[2]] = SUPPORT

@@ -62,7 +62,7 @@ def _stacked(report: dict[str, Any], key: str, path: Path, what: str) -> Path:
 def _funnel(report: dict[str, Any], path: Path) -> Path:
     import matplotlib.pyplot as plt
 
-    stages = ("outside_roi", "unreachable", "tool_collision", "no_path", "accepted",
+    stages = ("outside_roi", "no_room", "unreachable", "tool_collision", "no_path", "accepted",
               "not_evaluated")
     cols = report["columns"]
     fig, ax = plt.subplots(figsize=(1.2 + 1.6 * len(cols), 3.2))

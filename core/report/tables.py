@@ -24,8 +24,8 @@ from typing import Any
 from ega.errors import EgaError, InputError
 
 LABELS = ("successful", "unstable", "unsuccessful", "collision", "aborted")
-FUNNEL = ("hypotheses", "outside_roi", "unreachable", "tool_collision", "no_path", "accepted",
-          "not_evaluated")
+FUNNEL = ("hypotheses", "outside_roi", "no_room", "unreachable", "tool_collision", "no_path",
+          "accepted", "not_evaluated")
 """Table 1 rows, in the filters' order (``not_evaluated``: left once 5 were accepted)."""
 COUNTS = ("primitives", "contours", "contour_pairs", "similar_pairs", "hypotheses")
 """Table 2 rows (an EGA run's capture counts; other sources add their own)."""

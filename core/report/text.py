@@ -6,6 +6,8 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
+from ega.report.tables import FUNNEL
+
 SHORT = {"successful": "succ", "unstable": "unst", "unsuccessful": "fail", "collision": "coll",
          "aborted": "abrt"}
 OUTCOMES = ("successful", "unstable", "unsuccessful", "collision", "aborted")
@@ -67,10 +69,10 @@ def render(report: dict[str, Any]) -> str:
     out.append(table("Outcomes", ["", "attempts", *(SHORT[o] for o in OUTCOMES)], rows))
 
     f = report["funnel"]
-    names = ["hypotheses", "outside_roi", "unreachable", "tool_collision", "no_path",
-             "accepted", "not_evaluated", "captures"]
-    labels = ["hypotheses (GH)", "outside ROI", "unreachable", "tool in collision",
-              "no collision-free path", "accepted", "not evaluated", "captures"]
+    names = [*FUNNEL, "captures"]
+    labels = ["hypotheses (GH)", "outside ROI", "no room for the fingers", "unreachable",
+              "tool in collision", "no collision-free path", "accepted", "not evaluated",
+              "captures"]
     out.append(table("Table 1 - filter funnel, summed over captures", ["", *cols],
                      [[lab, *(f[c][n] for c in cols)] for lab, n in zip(labels, names,
                                                                         strict=True)],

@@ -13,6 +13,7 @@ from ega.occupancy import (
     EDGE,
     FREE,
     HIDDEN,
+    SUPPORT,
     SURFACE,
     UNKNOWN,
     OccupancyParams,
@@ -85,8 +86,17 @@ def test_surfaces_hidden_band_free_and_unknown(grid):
 
 
 def test_the_floor_is_left_to_its_support_box(grid):
-    assert grid.state_at(np.array([[0.0, 0.12, 0.002]]))[0] == FREE
+    assert grid.state_at(np.array([[0.0, 0.12, 0.002]]))[0] == SUPPORT
     assert grid.counts()["surface"] > 100
+    assert np.all(grid.occupied_centres()[:, 2] >= 0.005)  # the box stands for the floor
+
+
+def test_fingers_that_reach_into_the_support_have_no_room(grid):
+    # EGA 2 on the cup's inner bottom circle: the closed fingers would go into the table
+    cx, cy, r, _, wall = CUP
+    cup = _edges((cx - r + wall, cy, 0.005), (cx + r - wall, cy, 0.005))
+    bottom = _grasp((cx, cy, 0.005), (1, 0, 0), (0, 0, -1), 0.0, 2 * (r - wall), 2, OPEN)
+    assert not has_room(bottom, grid, cup, grasp_depth=0.02)[0]
 
 
 def test_edges_are_kept_where_no_depth_was_measured(surface):
