@@ -85,9 +85,10 @@ def test_compare_on_a_pile_round(tmp_path):
                                       "--rounds", "1", "--attempts", "2", "--compare",
                                       "--workers", "2", "--out", str(tmp_path)])
     assert result.exit_code == 0, result.output
-    for variant in ("ega+verticality", "ega+random", "antipodal"):
+    for variant in ("ega+verticality", "ega+random", "antipodal", "paper"):
         assert variant in result.stdout
-    assert len(list((tmp_path / "pile").rglob("*.db"))) == 3
+    assert len(list((tmp_path / "pile").rglob("*.db"))) == 4
+    assert "GSR [95% CI]" in result.stdout
 
 
 def test_wilson_interval_matches_the_closed_form():
