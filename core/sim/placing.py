@@ -74,11 +74,12 @@ the work surface (the RX60's at 0.32 m), and a heap dropped onto it scatters."""
 
 def place_pile(objects: Sequence[ObjectDef], center: tuple[float, float],
                rng: np.random.Generator, radius: float = 0.04, gap: float = 0.01,
-               entry: str = "pile", max_height: float = PILE_MAX_HEIGHT) -> list[Placement]:
+               entry: str = "pile", max_height: float = PILE_MAX_HEIGHT,
+               reach: float = 0.12) -> list[Placement]:
     """A heap: random orientations within ``radius`` [m] of ``center``, stacked in height so
     nothing overlaps before the drop (each starts ``gap`` [m] above the one below). An object
-    that would reach above ``max_height`` [m] is dropped beside the heap instead
-    (:func:`beside`)."""
+    that would reach above ``max_height`` [m] is dropped beside the heap instead, at most
+    ``reach`` [m] from ``center`` (:func:`beside`)."""
     out: list[Placement] = []
     z = 0.0
     for i, obj in enumerate(objects):
@@ -86,8 +87,11 @@ def place_pile(objects: Sequence[ObjectDef], center: tuple[float, float],
         r, phi = radius * math.sqrt(rng.uniform()), rng.uniform(0, 2 * math.pi)
         p = Placement(obj, (center[0] + r * math.cos(phi), center[1] + r * math.sin(phi), z),
                       rpy, f"{entry}[{i}]")  # type: ignore[arg-type]
-        moved = beside(p, out, center, rng, 0.0) if z > 0 and p.z_range()[1] > max_height \
-            else None
+        while any(p.overlaps(o, margin=0.0) for o in out):  # one dropped beside, in the way
+            p = Placement(p.obj, (p.position[0], p.position[1], p.position[2] + gap), p.rpy,
+                          p.entry)
+        moved = beside(p, out, center, rng, 0.0, reach, max_top=max_height) \
+            if z > 0 and p.z_range()[1] > max_height else None
         out.append(moved or p)
         if moved is None:
             z = p.z_range()[1] + gap
@@ -95,15 +99,23 @@ def place_pile(objects: Sequence[ObjectDef], center: tuple[float, float],
 
 
 def beside(p: Placement, placed: Sequence[Placement], center: tuple[float, float],
-           rng: np.random.Generator, z: float, reach: float = 0.12, tries: int = 40
-           ) -> Placement | None:
-    """``p`` moved to height ``z`` [m] at a random spot up to ``reach`` [m] from ``center``
-    where it overlaps nothing ``placed``; None when ``tries`` spots all overlap."""
+           rng: np.random.Generator, z: float, reach: float = 0.12, tries: int = 40,
+           max_top: float = math.inf, step: float = 0.02) -> Placement | None:
+    """``p`` moved to a random spot up to ``reach`` [m] from ``center``, at the lowest height
+    from ``z`` [m] up (in ``step``s) where it overlaps nothing ``placed`` and its top stays
+    below ``max_top`` [m]; None when ``tries`` spots all fail."""
     for k in range(tries):
         d = reach * (0.3 + 0.7 * (k + 1) / tries)
         a = rng.uniform(0, 2 * math.pi)
-        q = Placement(p.obj, (center[0] + d * math.cos(a), center[1] + d * math.sin(a), z),
-                      p.rpy, p.entry)
-        if not any(q.overlaps(o) for o in placed):
-            return q
+        xy = (center[0] + d * math.cos(a), center[1] + d * math.sin(a))
+        h = z
+        while True:
+            q = Placement(p.obj, (xy[0], xy[1], h), p.rpy, p.entry)
+            if q.z_range()[1] > max_top and h > z:
+                break
+            if not any(q.overlaps(o) for o in placed):
+                return q
+            h += step
+            if not math.isfinite(max_top) and h > z + 10 * step:
+                break
     return None

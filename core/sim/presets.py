@@ -161,7 +161,8 @@ def complex_scene(k: int, region: Workspace | None = None) -> Scene:
                       f"complex[{n_floor + i}]")
         moved = None
         if top > floor_top and p.z_range()[1] > PILE_MAX_HEIGHT:  # not onto the waiting hand
-            moved = beside(p, above, (cx, cy), rng, floor_top, reach=0.1)
+            moved = beside(p, above, (cx, cy), rng, floor_top, reach=min(0.1, hx, hy),
+                           max_top=PILE_MAX_HEIGHT)
         above.append(moved or p)
         if moved is None:
             top = p.z_range()[1] + 0.01
@@ -209,7 +210,7 @@ def pile(k: int = 0, region: Workspace | None = None, redraw: int = 0) -> Scene:
     region = region or Workspace()
     c = region.center
     half = min(PILE_CORRAL, 0.5 * (region.x[1] - region.x[0]), 0.5 * (region.y[1] - region.y[0]))
-    return Scene(f"pile:{k}", k, tuple(place_pile(objs, c, rng, radius=0.03)),
+    return Scene(f"pile:{k}", k, tuple(place_pile(objs, c, rng, radius=0.03, reach=half)),
                  workspace=region, corral=(c[0], c[1], half))
 
 

@@ -170,7 +170,7 @@ SURFACE_COLOR = (0.55, 0.6, 0.7)
 HIDDEN_COLOR = (0.85, 0.35, 0.25)
 
 
-def draw_surface(rec: SceneRecording, prims: PrimitiveSet, max_points: int = 60000) -> int:
+def draw_surface(rec: SceneRecording, prims: PrimitiveSet, max_points: int = 20000) -> int:
     """What the backend saw of the surfaces (``/ega/surface``): its depth as a grey point
     cloud, every few pixels so at most ``max_points`` are drawn. Returns the number drawn."""
     if prims.surface is None:
