@@ -219,9 +219,9 @@ def placement_region(emb: SimulatedEmbodiment, interface: SimulationInterface) -
 
 
 def is_drawn(spec: str | Path) -> bool:
-    """True for presets whose objects are drawn at random (pile, packed, clutter)."""
+    """True for presets whose layout is drawn at random (pile, packed, clutter, complex-k)."""
     text = str(spec)
-    return text.startswith(("pile", "packed", "clutter:"))
+    return text.startswith(("pile", "packed", "clutter:", "complex-"))
 
 
 def objects_outside(world: World, workspace: NDArray) -> list[str]:

@@ -47,8 +47,9 @@ def load_scene(spec: str | Path, *, seed: int | None = None, pose: int | None = 
     ``seed`` overrides the scene's seed (file, ``clutter``, ``pile``, ``packed``); ``pose``
     the pose index of ``single:<object>``; ``workspace`` the region presets place objects in
     (scene files keep their own; see :func:`ega.sim.place_on.place_on`); ``redraw`` > 0 draws
-    a drawn preset (``clutter``, ``pile``, ``packed``) anew, from a generator seeded with
-    (seed, redraw) — used when the first draw settled on the robot.
+    a drawn preset (``clutter``, ``pile``, ``packed``, and the layout of ``complex-k``) anew,
+    from a generator seeded with (seed, redraw) — used when the first draw settled on the
+    robot.
     """
     ws = workspace or Workspace()
     text = str(spec)
@@ -66,7 +67,7 @@ def load_scene(spec: str | Path, *, seed: int | None = None, pose: int | None = 
         return clutter(_int(text, arg, "number of objects"), seed or 0, ws, redraw)
     if name.startswith("complex-") and not arg and name[8:].isdigit() and \
             int(name[8:]) in COMPLEX:
-        return complex_scene(int(name[8:]), ws)
+        return complex_scene(int(name[8:]), ws, redraw)
     if name in ("pile", "packed"):
         rnd = _int(text, arg, "round") if arg else 0
         rnd = rnd if seed is None else seed
@@ -137,13 +138,16 @@ COMPLEX_HALF_SIZE = (0.12, 0.16)
 region."""
 
 
-def complex_scene(k: int, region: Workspace | None = None) -> Scene:
+def complex_scene(k: int, region: Workspace | None = None, redraw: int = 0) -> Scene:
     """complex-k: a tight cluster, some objects dropped on top of others (occlusion), centred
-    in ``region`` (default :class:`Workspace()`)."""
+    in ``region`` (default :class:`Workspace()`); ``redraw`` > 0 lays the same objects out
+    anew (used when a layout settles on the robot)."""
     n, seed = COMPLEX[k]
     rng = np.random.default_rng(seed)
     names = [m for m in library.names() if m != "heavy"]
     objs = [library.get(names[int(i)]) for i in rng.integers(len(names), size=n)]
+    if redraw:
+        rng = _rng(seed, redraw)
     n_floor = int(math.ceil(0.75 * n))
     region = region or Workspace()
     (rx, ry), half = region.center, COMPLEX_HALF_SIZE
