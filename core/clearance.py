@@ -21,15 +21,17 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ega.geometry.oppositions import OPEN, Oppositions
-from ega.occupancy import EDGE, FREE, HIDDEN, SUPPORT, SURFACE, OccupancyMap
+from ega.occupancy import FREE, OCCUPIED, OccupancyMap
 from ega.primitives import PrimitiveSet
 
 FloatArray = NDArray[np.float64]
 
 
-def finger_samples(grasps: Oppositions, grasp_depth: float, step: float) -> FloatArray:
+def finger_samples(grasps: Oppositions, grasp_depth: float, step: float
+                   ) -> tuple[FloatArray, NDArray[np.int64]]:
     """(N, S, 3) world points along both virtual fingertips' paths and, for EGA 2, across
-    the opening; S is the same for every grasp (padded with NaN)."""
+    the opening (S the same for every grasp, padded with NaN), and (S,) which each sample
+    belongs to: −1 the finger at −X, +1 the finger at +X, 0 the opening."""
     n = len(grasps)
     depth_steps = np.arange(0.0, grasp_depth + 1e-9, step) if grasp_depth > 0 else np.zeros(1)
     across = np.linspace(-0.5, 0.5, max(3, int(np.ceil(0.1 / step)) + 1))
@@ -48,7 +50,9 @@ def finger_samples(grasps: Oppositions, grasp_depth: float, step: float) -> Floa
                + depth_steps[None, None, :, None] * Z[:, None, None, :]).reshape(n, -1, 3)
     opens = (grasps.sense == OPEN)[:, None, None]
     opening = np.where(opens, opening, np.nan)
-    return np.concatenate([cols, opening], axis=1)
+    owner = np.concatenate([np.repeat([-1, 1], len(depth_steps)),
+                            np.zeros(opening.shape[1], dtype=np.int64)])
+    return np.concatenate([cols, opening], axis=1), owner
 
 
 def has_room(grasps: Oppositions, occupancy: OccupancyMap, primitives: PrimitiveSet,
@@ -57,21 +61,18 @@ def has_room(grasps: Oppositions, occupancy: OccupancyMap, primitives: Primitive
     n = len(grasps)
     if n == 0:
         return np.zeros(0, dtype=bool)
-    pts = finger_samples(grasps, grasp_depth, 0.5 * occupancy.resolution)
+    pts, owner = finger_samples(grasps, grasp_depth, 0.5 * occupancy.resolution)
     s = pts.shape[1]
     flat = pts.reshape(-1, 3)
     finite = np.all(np.isfinite(flat), axis=1)
     state = np.full(len(flat), FREE, dtype=np.uint8)
     state[finite] = occupancy.state_at(flat[finite])
-    blocked = (state == SURFACE) | (state == EDGE) | (state == HIDDEN) | (state == SUPPORT)
+    blocked = np.isin(state, OCCUPIED)
     # the finger that goes inside (EGA 3: +X) or below (EGA 4: −X) needs space seen free
-    per_side = _column_length(grasp_depth, occupancy)
-    side = np.full(n, -1)
-    side[grasps.ega == 3], side[grasps.ega == 4] = 1, 0
-    sample_side = np.full((n, s), -2)
-    sample_side[:, :2 * per_side] = np.repeat([0, 1], per_side)[None, :]
-    strict = (sample_side == side[:, None]).reshape(-1)
-    blocked |= strict & finite & (state != FREE)
+    strict_finger = np.zeros(n, dtype=np.int64)
+    strict_finger[grasps.ega == 3], strict_finger[grasps.ega == 4] = 1, -1
+    strict = ((owner[None, :] == strict_finger[:, None]) & (strict_finger[:, None] != 0))
+    blocked |= strict.reshape(-1) & finite & (state != FREE)
     hit = np.flatnonzero(blocked)
     if len(hit) and len(primitives) and contact_radius > 0:
         hit = hit[~_near_own_contours(flat[hit], hit // s, grasps, primitives,
@@ -79,12 +80,6 @@ def has_room(grasps: Oppositions, occupancy: OccupancyMap, primitives: Primitive
     out = np.ones(n, dtype=bool)
     out[hit // s] = False
     return out
-
-
-def _column_length(grasp_depth: float, occupancy: OccupancyMap) -> int:
-    """Samples along one fingertip's column (as :func:`finger_samples` makes them)."""
-    step = 0.5 * occupancy.resolution
-    return len(np.arange(0.0, grasp_depth + 1e-9, step)) if grasp_depth > 0 else 1
 
 
 def _near_own_contours(points: FloatArray, grasp: NDArray[np.int64], grasps: Oppositions,

@@ -81,7 +81,6 @@ class CollisionWorld:
             local = local[~_on_robot(kinematics, geom, self.data, q_ref, local, cube)]
         else:
             local = pts
-        self.cells = local  # the octree's cell centres, base frame
         if len(local):
             self.tree = coal.makeOctree(local, cube)
             self._tree_id = geom.addGeometryObject(

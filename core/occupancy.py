@@ -31,6 +31,8 @@ from ega.surfaces import SeenSurface
 FREE, SURFACE, EDGE, HIDDEN, UNKNOWN, SUPPORT = 0, 1, 2, 3, 4, 5
 STATE_NAMES = {FREE: "free", SURFACE: "surface", EDGE: "edge", HIDDEN: "hidden",
                UNKNOWN: "unknown", SUPPORT: "support"}
+OCCUPIED = np.array([SURFACE, EDGE, HIDDEN, SUPPORT], dtype=np.uint8)
+"""The states that are not free for fingers."""
 FloatArray = NDArray[np.float64]
 
 
@@ -112,8 +114,7 @@ class OccupancyMap:
 
     def occupied_at(self, points: ArrayLike) -> NDArray[np.bool_]:
         """(N,) the point's voxel is not free for fingers (surface, edge, hidden or support)."""
-        s = self.state_at(points)
-        return (s == SURFACE) | (s == EDGE) | (s == HIDDEN) | (s == SUPPORT)
+        return np.isin(self.state_at(points), OCCUPIED)
 
     def centres(self, *states: int) -> FloatArray:
         """(M, 3) centres of the voxels in any of ``states`` [m]."""

@@ -115,11 +115,6 @@ class SeenSurface:
                             c.distortion)
         return SeenSurface(self.depth, moved, self.source)
 
-    def filled(self, other: SeenSurface) -> SeenSurface:
-        """This surface with its unmeasured pixels taken from ``other`` (same camera)."""
-        depth = np.where(self.valid, self.depth, other.depth)
-        return SeenSurface(depth, self.camera, f"{self.source}+{other.source}")
-
 
 def encode_depth(depth: NDArray[np.float32]) -> bytes:
     """``depth`` [m] as a 16-bit PNG of millimetres (0 = not measured)."""
