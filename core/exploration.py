@@ -90,6 +90,11 @@ class RunSummary:
     stop_reason: str = ""
     last_funnel: str = ""
     """The last capture's filter funnel (:meth:`ega.filters.FilterResult.funnel`)."""
+    placed: list[str] = field(default_factory=list)
+    """The scene's objects (:func:`ega.coverage.instance_names`)."""
+    left: dict[str, str] = field(default_factory=dict)
+    """Ground truth at the end: objects not in the drop zone → how far their hypotheses got
+    in the last capture (:func:`ega.coverage.why_left`)."""
     timer: StageTimer = field(default_factory=StageTimer)
     wall: float = 0.0
 
@@ -113,6 +118,7 @@ class RunSummary:
             "objects": self.objects, "removed": self.removed, "truth": {"lifted": self.lifted},
             "hypotheses": self.hypotheses, "captures": self.captures,
             "stop_reason": self.stop_reason, "funnel": self.last_funnel,
+            "placed": self.placed, "left": self.left,
             "backend": self.config.backend, "ranker": self.config.ranker,
             "grasp_source": self.config.grasp_source,
             "planning_world": self.config.planning_world,
@@ -173,10 +179,32 @@ def planning_filter(planning_world: str, prims: PrimitiveSet, embodiment: Any,
                        contact_radius=occ.contact_radius)
 
 
+def nearest_objects(world: Any, points: NDArray) -> NDArray[np.int64]:
+    """Ground truth: (N,) index of the object whose bounding box is nearest to each of the
+    (N, 3) ``points`` [m] (−1 when the scene has no object)."""
+    pts = np.asarray(points, float).reshape(-1, 3)
+    if not world.objects:
+        return np.full(len(pts), -1, dtype=np.int64)
+    gaps = np.stack([np.linalg.norm(np.clip(pts, *o.bounds()) - pts, axis=1)
+                     for o in world.objects], axis=1)
+    return np.argmin(gaps, axis=1).astype(np.int64)
+
+
 def nearest_object(world: Any, point: NDArray) -> str | None:
     """Ground truth: the object whose bounding box is nearest to ``point`` [m] (None if none)."""
-    gaps = [float(np.linalg.norm(np.clip(point, *o.bounds()) - point)) for o in world.objects]
-    return world.objects[int(np.argmin(gaps))].name if gaps else None
+    k = int(nearest_objects(world, point)[0])
+    return world.objects[k].name if k >= 0 else None
+
+
+def left_behind(world: Any, drop_zone: NDArray, grasps: Oppositions,
+                verdicts: list[str]) -> dict[str, str]:
+    """Ground truth for diagnosis: each object outside the drop zone → how far the last
+    capture's hypotheses aimed at it got (:func:`ega.coverage.why_left`)."""
+    from ega.coverage import why_left
+
+    return why_left([o.name for o in world.objects],
+                    np.array([o.pose()[:3, 3] for o in world.objects]).reshape(-1, 3),
+                    drop_zone, nearest_objects(world, grasps.position), verdicts)
 
 
 def _similar_to(grasps: Oppositions, tried: list[tuple[int, NDArray]], distance: float,
@@ -230,7 +258,10 @@ class Exploration:
         rng = np.random.default_rng(cfg.seed)
         memory = EpisodicMemory(cfg.memory)
         run_id, tried = self._start(memory, world, embodiment)
-        summary = RunSummary(run_id, cfg, objects=len(world.objects))
+        from ega.coverage import instance_names
+
+        summary = RunSummary(run_id, cfg, objects=len(world.objects),
+                             placed=instance_names([o.name for o in world.objects]))
         self._replay_counts(memory, run_id, summary)
         caps = embodiment.capabilities
         ega_params = EgaParams(max_aperture=caps.max_aperture, pinch_aperture=caps.pinch_aperture,
@@ -243,6 +274,7 @@ class Exploration:
         kin_at = kinematics_at(embodiment)
         surfaces = surfaces_of(world)
         timer = summary.timer
+        last: tuple[Oppositions, list[str]] | None = None
         try:
             while summary.attempts < cfg.attempts:
                 with timer.stage("perception"):
@@ -270,6 +302,7 @@ class Exploration:
                 if self.viewer is not None:
                     self.viewer.capture(world, prims, grasps, filtered)
                 summary.last_funnel = filtered.funnel()
+                last = (grasps, list(filtered.verdict))
                 if not filtered.accepted:
                     summary.stop_reason = ("nothing left to try: no hypothesis passed the "
                                            f"filters ({summary.last_funnel})")
@@ -310,6 +343,8 @@ class Exploration:
             else:
                 summary.stop_reason = f"attempt budget of {cfg.attempts} spent"
             memory.finish_run(run_id)
+            if last is not None:
+                summary.left = left_behind(world, robot.interface.drop_zone, *last)
         finally:
             summary.wall = time.perf_counter() - t_start
             memory.close()

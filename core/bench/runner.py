@@ -91,6 +91,8 @@ def metrics(rounds: Sequence[dict[str, Any]]) -> dict[str, Any]:
     taken as independent trials); ``attempts_per_min`` = attempts / summed round wall time × 60
     (one process's throughput).
     """
+    from ega.coverage import coverage
+
     attempts = sum(r["attempts"] for r in rounds)
     outcomes = {k: sum(r["outcomes"].get(k, 0) for r in rounds) for k in OUTCOMES}
     lifted = sum(r["truth"]["lifted"] for r in rounds)
@@ -107,7 +109,7 @@ def metrics(rounds: Sequence[dict[str, Any]]) -> dict[str, Any]:
             "dr_ci": list(wilson(removed, placed)),
             "collision_rate": outcomes["collision"] / attempts if attempts else 0.0,
             "seconds": wall, "attempts_per_min": 60.0 * attempts / wall if wall else 0.0,
-            "errors": sum("error" in r for r in rounds)}
+            "errors": sum("error" in r for r in rounds), "coverage": coverage(rounds)}
 
 
 def run_bench(jobs: Sequence[Round], *, workers: int = 1, out: str | Path = "ega-bench",

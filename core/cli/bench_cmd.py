@@ -93,7 +93,10 @@ def _pct_ci(value: float, ci: tuple[float, float]) -> str:
 
 
 def table(doc: dict[str, Any]) -> str:
-    """The bench's one table: a row per variant, GSR and DR with their 95 % intervals."""
+    """The bench's one table: a row per variant, GSR and DR with their 95 % intervals, and
+    the objects each variant left behind."""
+    from ega.coverage import coverage_lines
+
     head = (f"{'variant':<16}{'rounds':>7}{'attempts':>9}{'GSR [95% CI]':>16}"
             f"{'GSR(s)':>8}{'DR [95% CI]':>16}"
             + "".join(f"{o:>13}" for o in OUTCOMES) + f"{'att/min':>9}")
@@ -108,6 +111,10 @@ def table(doc: dict[str, Any]) -> str:
                      + f"{m['attempts_per_min']:>9.1f}")
         if m["errors"]:
             lines.append(f"  {m['errors']} round(s) failed: see {doc['file']}")
+        left = coverage_lines(m.get("coverage", {}))
+        if left and doc["protocol"] in ("pile", "packed", "complex"):
+            lines.append("  left in the scene (ground truth), and how far their hypotheses got:")
+            lines.extend(f"  {line}" for line in left)
     lines.append("GSR: object held after the lift (ground truth) / attempts; GSR(s): sensed "
                  "successful / attempts; DR: removed / placed (pooled over rounds); 95 % Wilson "
                  "intervals")
@@ -177,6 +184,10 @@ def learning_table(doc: dict[str, Any]) -> str:
                      + "".join(f"{m['outcomes'][o]:>7}" for o in OUTCOMES))
         if m["errors"]:
             lines.append(f"  {m['errors']} round(s) failed: see {doc['file']}")
+        left = coverage_lines(m.get("coverage", {}))
+        if left and doc["protocol"] in ("pile", "packed", "complex"):
+            lines.append("  left in the scene (ground truth), and how far their hypotheses got:")
+            lines.extend(f"  {line}" for line in left)
     for name, r in sec["held_out"]["rankers"].items():
         if "skipped" in r:
             lines.append(f"{name:<16}not run: no model (see above)")
