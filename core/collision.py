@@ -51,11 +51,14 @@ class CollisionWorld:
         points: (N, 3) reconstructed primitive positions [m] (world frame).
         cube: edge length of the primitive cubes (the OcTree resolution) [m].
         reference: configuration whose robot/environment contacts are ignored (home).
+        like: another world of the same cells (the hand at another opening): its octree is
+            shared, and the cells it found on the robot are not looked for again.
     """
 
     def __init__(self, kinematics: Kinematics, surfaces: Sequence[SurfaceBox] = (FLOOR,),
                  points: ArrayLike | None = None, cube: float = 0.01,
-                 reference: ArrayLike | None = None) -> None:
+                 reference: ArrayLike | None = None, *, like: CollisionWorld | None = None
+                 ) -> None:
         self.kinematics = kinematics
         model = kinematics.model
         geom = pin.GeometryModel(kinematics.collision_model)  # a copy: we add to it
@@ -76,13 +79,20 @@ class CollisionWorld:
                  else np.asarray(reference, float))
         self.data = model.createData()
         self.tree: coal.OcTree | None = None
-        if len(pts):
+        if like is not None:  # the same cells, already off the robot (another hand opening)
+            local = like.kept_cells
+        elif len(pts):
             local = pts @ base_inv[:3, :3].T + base_inv[:3, 3]
             local = local[~_on_robot(kinematics, geom, self.data, q_ref, local, cube)]
         else:
             local = pts
-        if len(local):
+        self.kept_cells = local
+        """(M, 3) the cells in the octree, in the robot's base frame [m]."""
+        if like is not None and like.tree is not None:
+            self.tree = like.tree
+        elif len(local):
             self.tree = coal.makeOctree(local, cube)
+        if self.tree is not None:
             self._tree_id = geom.addGeometryObject(
                 pin.GeometryObject("seen", 0, 0, pin.SE3.Identity(), self.tree))
             env_ids.append(self._tree_id)

@@ -22,8 +22,16 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ega.filters import (ACCEPTED, NO_PATH, NO_ROOM, NOT_EVALUATED, OUTSIDE_ROI,
-                         TOOL_COLLISION, UNREACHABLE)
+from ega.filters import (
+    ACCEPTED,
+    NO_PATH,
+    NO_ROOM,
+    NOT_EVALUATED,
+    OUTSIDE_ROI,
+    TOOL_COLLISION,
+    UNREACHABLE,
+)
+from ega.sim_embodiment import in_drop_zone
 
 NO_HYPOTHESES = "no_hypotheses"
 FURTHEST = (NO_HYPOTHESES, OUTSIDE_ROI, NO_ROOM, UNREACHABLE, TOOL_COLLISION, NO_PATH,
@@ -64,8 +72,7 @@ def why_left(names: Sequence[str], centres: NDArray, drop_zone: NDArray,
     for k, verdict in zip(np.asarray(aimed_at, np.int64), verdicts, strict=True):
         if 0 <= k < len(names):
             best[k] = max(best[k], rank.get(verdict, 0))
-    inside = np.all((np.asarray(centres, float).reshape(-1, 3) >= zone[0])
-                    & (np.asarray(centres, float).reshape(-1, 3) <= zone[1]), axis=1)
+    inside = in_drop_zone(np.asarray(centres, float).reshape(-1, 3), zone)
     return {name: FURTHEST[int(best[k])] for k, name in enumerate(instance_names(names))
             if not inside[k]}
 

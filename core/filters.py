@@ -147,8 +147,10 @@ class GraspFilter:
         step = self.params.aperture_step
         key = round(round(aperture / step) * step, 6)
         if key not in self._worlds:
+            like = next(iter(self._worlds.values()), None)
             self._worlds[key] = CollisionWorld(self.kinematics_at(key), self.surfaces,
-                                               self._cells, self._cube, self.reference)
+                                               self._cells, self._cube, self.reference,
+                                               like=like)
         return self._worlds[key]
 
     def run(self, grasps: Oppositions, order: ArrayLike, q_current: ArrayLike) -> FilterResult:

@@ -30,7 +30,8 @@ from ega.registry import Registry
 from ega.specs import Capture, RankerSpec, RankingContext
 
 GRASP_SOURCES: dict[str, str] = {
-    "ega": "the paper's EGA 1–4 from co-planar, co-coloured contour pairs",
+    "ega": "EGA 1–4 from co-planar, co-coloured contour pairs (ega:middle = the paper's "
+           "parent primitives, the middle of each contour)",
     "antipodal": "antipodal point pairs on a point cloud (non-EGA baseline; "
                  "antipodal:left = depth image)",
 }
@@ -102,12 +103,20 @@ class AntipodalSource:
 
 def make_grasp_source(value: str, embodiment: Any, ega_params: EgaParams,
                       seed: int = 0) -> GraspSource:
-    """The grasp source a config value names: ``ega``, ``antipodal`` or ``antipodal:left``."""
+    """The grasp source a config value names: ``ega``, ``ega:middle`` (or ``ega:facing``, the
+    default; :attr:`ega.params.EgaParams.parents`), ``antipodal`` or ``antipodal:left``."""
     from ega.errors import EgaError, UnknownNameError
 
     name, _, argument = value.partition(":")
-    if name == "ega" and not argument:
-        return EgaSource(embodiment, ega_params)
+    if name == "ega":
+        if argument:
+            from ega.params import PARENT_CHOICES
+
+            if argument not in PARENT_CHOICES:
+                raise EgaError(f"grasp source 'ega' takes {' or '.join(map(repr, PARENT_CHOICES))}"
+                               f", got {argument!r}")
+            ega_params = replace(ega_params, parents=argument)
+        return EgaSource(embodiment, ega_params, name=value)
     if name == "antipodal":
         from ega.antipodal import AntipodalParams
 

@@ -54,6 +54,24 @@ class EgaParams:
     """C of constraint (3): EGA 1 and 2 need |Θ_i·D| < C and |Θ_j·D| < C."""
     ega_types: frozenset[int] = frozenset({1, 2, 3, 4})
     """Which EGA types to generate."""
+    parents: str = "facing"
+    """Which primitive of each contour of a similar pair is its parent: ``facing`` — the
+    facing pair in the middle of the stretch where the two contours face each other (they
+    are opposite each other by construction, so a pair whose contours were cut unequally by an
+    occlusion still gives EGA 1 and 2); ``middle`` — the middle primitive of each whole
+    contour, as the paper (§4.1) chose."""
+
+    def __post_init__(self) -> None:
+        if self.parents not in PARENT_CHOICES:
+            from ega.errors import UnknownNameError
+
+            raise UnknownNameError("parent choice", self.parents, PARENT_CHOICES)
+
+
+PARENT_CHOICES = {
+    "facing": "the middle of the stretch where the two contours face each other",
+    "middle": "the middle primitive of each contour (the paper's)",
+}
 
 
 def override(params: Any, values: dict[str, Any], source: str = "parameters") -> Any:

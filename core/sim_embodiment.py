@@ -87,7 +87,9 @@ class SimulationInterface:
         tool_mass: mass on the tool side of the sensor [kg].
         tool_com: (3,) its centre of mass in the ``ft_site`` frame [m].
         drop_tcp: (4, 4) TCP pose above the drop zone, where grasped objects are released.
-        drop_zone: (2, 3) world box [min, max] where released objects should land [m].
+        drop_zone: (2, 3) world box [min, max] where released objects should land [m]: a
+            bin whose footprint is (x, y) and whose floor is z min; an object resting on
+            others already in it counts as in it however high the heap (:func:`in_drop_zone`).
         rig: the embodiment's own stereo rig, or None for the world's default.
         table: the work surface the robot stands at (a counter), or None for the scene's own
             (the floor or the scene file's table). When given it replaces the scene's table.
@@ -175,3 +177,11 @@ def require_simulated(embodiment: object) -> SimulatedEmbodiment:
         raise EgaError(f"embodiment {name!r} cannot be simulated: it lacks "
                        f"{', '.join(missing)} (see ega.sim_embodiment.SimulatedEmbodiment)")
     return embodiment  # type: ignore[return-value]
+
+
+def in_drop_zone(points: NDArray[np.float64], zone: NDArray[np.float64]) -> NDArray[np.bool_]:
+    """(N,) each (N, 3) point [m] lies in the drop zone: inside its (x, y) footprint and above
+    its floor (released objects heap up in it; the box's top does not bound them)."""
+    p = np.asarray(points, float).reshape(-1, 3)
+    z = np.asarray(zone, float)
+    return np.all((p[:, :2] >= z[0, :2]) & (p[:, :2] <= z[1, :2]), axis=1) & (p[:, 2] >= z[0, 2])

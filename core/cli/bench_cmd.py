@@ -184,10 +184,6 @@ def learning_table(doc: dict[str, Any]) -> str:
                      + "".join(f"{m['outcomes'][o]:>7}" for o in OUTCOMES))
         if m["errors"]:
             lines.append(f"  {m['errors']} round(s) failed: see {doc['file']}")
-        left = coverage_lines(m.get("coverage", {}))
-        if left and doc["protocol"] in ("pile", "packed", "complex"):
-            lines.append("  left in the scene (ground truth), and how far their hypotheses got:")
-            lines.extend(f"  {line}" for line in left)
     for name, r in sec["held_out"]["rankers"].items():
         if "skipped" in r:
             lines.append(f"{name:<16}not run: no model (see above)")

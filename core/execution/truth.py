@@ -12,6 +12,7 @@ from ega.execution.outcome import (
     Truth,
 )
 from ega.execution.robot import SimRobot
+from ega.sim_embodiment import in_drop_zone
 
 APPROACH_PHASES = frozenset({"to_approach", "approach"})
 """Phases in which a robot contact counts as a true collision."""
@@ -114,7 +115,7 @@ class TruthTracker:
             gt.lifted_object = obj.name
             zone = self.robot.interface.drop_zone
             p = obj.pose()[:3, 3]
-            gt.in_drop_zone = bool(np.all(p >= zone[0]) and np.all(p <= zone[1]))
+            gt.in_drop_zone = bool(in_drop_zone(p, zone)[0])
         if not self.executed:
             gt.truth = Truth.NONE
         elif self.contact_force > TRUE_COLLISION_FORCE:

@@ -13,7 +13,7 @@ fraction co-colour.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import NDArray
@@ -37,6 +37,10 @@ class ContourRelations:
         coc_fraction: (P,) fraction of them that are co-colour.
         similar: (P,) co-planar and co-colour contour pairs.
         contour_pairs: number of unordered contour pairs considered, C(C − 1)/2.
+        facing: (P, 2) the facing primitive pair (one of ``pairs[:, 0]``'s contour, one of
+            ``pairs[:, 1]``'s) in the middle of the stretch where the two contours face each
+            other: the middle one, along its contour, of the co-planar and co-colour
+            associations (−1 where there is none). See :func:`facing_parents`.
     """
 
     pairs: NDArray[np.int64]
@@ -45,6 +49,7 @@ class ContourRelations:
     coc_fraction: NDArray[np.float64]
     similar: NDArray[np.bool_]
     contour_pairs: int
+    facing: NDArray[np.int64] = field(default_factory=lambda: np.zeros((0, 2), np.int64))
 
     @property
     def similar_pairs(self) -> NDArray[np.int64]:
@@ -86,7 +91,9 @@ def associate(
     out_a, out_b, out_ca, out_cb = [], [], [], []
     for lo in range(0, len(members), ROW_CHUNK):
         hi = min(lo + ROW_CHUNK, len(members))
-        offset = np.abs(T[lo:hi] @ X.T - own[lo:hi, None])  # (rows, M): |Θ_a·(X_b − X_a)|
+        # (rows, M): |Θ_a·(X_b − X_a)|, to 1e-9 m so that a tie (a corner primitive as far from
+        # two of B's) stays a tie after a rigid motion and the first of them wins
+        offset = np.round(np.abs(T[lo:hi] @ X.T - own[lo:hi, None]), 9)
         best = np.minimum.reduceat(offset, starts, axis=1)  # (rows, segments)
         best[np.arange(hi - lo), seg_of_member[lo:hi]] = np.inf  # not with its own contour
         r, s = np.nonzero(best <= seg_tol[None, :])
@@ -146,6 +153,7 @@ def contour_relations(prims: PrimitiveSet, params: RelationParams) -> ContourRel
         & (cop_fraction >= params.contour_pass_fraction)
         & (coc_fraction >= params.contour_pass_fraction)
     )
+    passed = is_coplanar & cocolour
     return ContourRelations(
         pairs=pairs.astype(np.int64).reshape(-1, 2),
         associations=assoc.astype(np.int64),
@@ -153,7 +161,37 @@ def contour_relations(prims: PrimitiveSet, params: RelationParams) -> ContourRel
         coc_fraction=coc_fraction,
         similar=similar,
         contour_pairs=n_contours * (n_contours - 1) // 2,
+        facing=_middle_associations(prims, a[passed], b[passed], ca[passed], cb[passed],
+                                    np.searchsorted(seen, key[passed]), len(seen)),
     )
+
+
+def _middle_associations(prims: PrimitiveSet, a: NDArray, b: NDArray, ca: NDArray,
+                         cb: NDArray, row: NDArray, n_rows: int) -> NDArray[np.int64]:
+    """(n_rows, 2) per contour pair (``row`` of each association), the association in the
+    middle of the pair's facing stretch, as (primitive of the lower contour, of the higher).
+
+    Associations are taken from the lower contour's side when it has any (A → B), else from
+    the other; "middle" is the median position of their own primitive along its contour."""
+    out = np.full((n_rows, 2), -1, dtype=np.int64)
+    if not len(a):
+        return out
+    where = np.zeros(len(prims) + 1, dtype=np.int64)
+    for c in prims.contours:
+        where[c] = np.arange(len(c))
+    from_lower = ca < cb
+    # per row: prefer the lower contour's own associations (from_lower), median along it
+    order = np.lexsort((where[a], ~from_lower, row))
+    r = row[order]
+    first = np.flatnonzero(np.r_[True, r[1:] != r[:-1]])
+    side = from_lower[order]
+    count = np.array([np.sum(side[s:e] == side[s]) for s, e in
+                      zip(first, np.r_[first[1:], len(r)], strict=True)])
+    pick = order[first + count // 2]
+    lower = np.where(from_lower[pick], a[pick], b[pick])
+    higher = np.where(from_lower[pick], b[pick], a[pick])
+    out[row[pick], 0], out[row[pick], 1] = lower, higher
+    return out
 
 
 def parent_primitives(prims: PrimitiveSet) -> NDArray[np.int64]:

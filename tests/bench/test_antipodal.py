@@ -99,6 +99,18 @@ def test_unknown_grasp_source_lists_the_valid_ones():
         make_grasp_source("gpd", None, None)
 
 
+def test_ega_source_takes_the_parent_choice():
+    from ega.errors import EgaError
+    from ega.grasp_sources import make_grasp_source
+    from ega.params import EgaParams
+
+    source = make_grasp_source("ega:middle", None, EgaParams())
+    assert source.ega_params.parents == "middle" and source.name == "ega:middle"
+    assert make_grasp_source("ega", None, EgaParams()).ega_params.parents == "facing"
+    with pytest.raises(EgaError, match="takes 'facing' or 'middle', got 'edge'"):
+        make_grasp_source("ega:edge", None, EgaParams())
+
+
 def test_proposed_ranker_keeps_the_order():
     from ega.plugins import make_ranker
 

@@ -48,6 +48,10 @@ def test_bench_merges_the_rounds(serial):
     assert m["gsr"] == m["lifted"] / m["attempts"] and m["dr"] == m["removed"] / m["placed"]
     assert json.loads((out / "single" / "bench.json").read_text())["variants"] == doc["variants"]
     assert len(list((out / "single").rglob("*.db"))) == len(OBJECTS)
+    for r in doc["rounds"]:  # one object per round: left unless it reached the drop zone
+        assert r["placed"] == [r["scene"].split(":")[1].split("@")[0]]
+        assert len(r["left"]) == r["objects"] - r["removed"]
+    assert set(m["coverage"]) == set(OBJECTS)
 
 
 def test_two_workers_give_the_serial_result(serial, tmp_path):

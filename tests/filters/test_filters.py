@@ -70,6 +70,11 @@ def test_primitive_cubes_block_the_tool(robot, kin_at):
     empty = CollisionWorld(kin, [FLOOR], reference=robot.home)
     cloud = CollisionWorld(kin, [FLOOR], points=[tcp + [0, 0, 0.03]], reference=robot.home)
     assert not empty.tool_in_collision(q) and cloud.tool_in_collision(q)
+    # another hand opening reuses the cells: same tree, same verdicts, no search for robot cells
+    again = CollisionWorld(kin, [FLOOR], points=np.zeros((0, 3)), reference=robot.home,
+                           like=cloud)
+    assert again.tree is cloud.tree and len(again.kept_cells) == 1
+    assert again.tool_in_collision(q) and not again.tool_in_collision(robot.home)
 
 
 def test_planner_finds_a_valid_path_around_a_wall(robot, kin_at):

@@ -33,9 +33,12 @@ def by_type(hyps, ega):
     return o.take(o.ega == ega)
 
 
+PAPER = EgaParams(parents="middle")
+
+
 def test_box_top_from_above_gives_vertical_ega1_across_the_parents():
     prims = box_top(size=(0.05, 0.05), height=0.1)
-    hyps = generate(prims)
+    hyps = generate(prims, ega_params=PAPER)
     ega1 = by_type(hyps, 1)
     assert len(ega1) == 2  # the two pairs of opposite edges
     parents = parent_primitives(prims)
@@ -85,15 +88,41 @@ def test_ega2_is_closed_and_opens():
 def test_pair_breaking_constraint_3_gives_no_ega1_or_ega2():
     # two facing edges whose middles are offset along them: |Θ·D| = 0.6 > C = 0.3
     prims = two_edges((0, 0, 0.1), (0.06, 0, 0.1), (0.02, 0.04, 0.1), (0.10, 0.04, 0.1))
-    hyps = generate(prims)
+    hyps = generate(prims, ega_params=PAPER)
     assert hyps.counts["similar_pairs"] == 1
     assert set(hyps.oppositions.ega.tolist()) == {3, 4}
 
 
 def test_constraint_3_threshold_is_the_parameter_c():
     prims = two_edges((0, 0, 0.1), (0.06, 0, 0.1), (0.02, 0.04, 0.1), (0.10, 0.04, 0.1))
-    hyps = generate(prims, ega_params=EgaParams(orthogonality_max=0.65))
+    hyps = generate(prims, ega_params=EgaParams(orthogonality_max=0.65, parents="middle"))
     assert {1, 2} <= set(hyps.oppositions.ega.tolist())
+
+
+def test_facing_parents_sit_in_the_middle_of_the_overlap():
+    # the same offset edges: they face each other for x in [0.02, 0.06]
+    prims = two_edges((0, 0, 0.1), (0.06, 0, 0.1), (0.02, 0.04, 0.1), (0.10, 0.04, 0.1))
+    hyps = generate(prims)
+    ega1 = by_type(hyps, 1)
+    assert len(ega1) == 1
+    i, j = ega1.parents[0]
+    Xi, Xj = prims.position[i], prims.position[j]
+    assert 0.03 <= Xi[0] <= 0.05 and abs(Xi[0] - Xj[0]) < 0.005  # opposite, mid-overlap
+    np.testing.assert_allclose(ega1.tcp[0][:3, 3], (Xi + Xj) / 2, atol=1e-12)
+    assert abs(ega1.tcp[0][:3, 0] @ [1.0, 0, 0]) < 0.15  # X_TCP across the edges
+
+
+def test_facing_and_middle_parents_agree_on_equal_edges():
+    prims = box_top(size=(0.05, 0.05), height=0.1)
+    facing, middle = by_type(generate(prims), 1), by_type(generate(prims, ega_params=PAPER), 1)
+    assert len(facing) == len(middle) == 2
+    np.testing.assert_allclose(np.sort(facing.position, axis=0),
+                               np.sort(middle.position, axis=0), atol=0.004)
+
+
+def test_unknown_parent_choice_lists_the_valid_ones():
+    with pytest.raises(KeyError, match="unknown parent choice 'edge'; valid: facing, middle"):
+        EgaParams(parents="edge")
 
 
 def test_non_coplanar_pair_gives_nothing():
