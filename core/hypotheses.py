@@ -8,9 +8,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-import numpy as np
-
-from ega.geometry.contours import ContourRelations, contour_relations, parent_primitives
+from ega.geometry.contours import (
+    ContourRelations,
+    contour_relations,
+    facing_parents,
+    parent_primitives,
+)
 from ega.geometry.oppositions import Oppositions, elementary_grasps
 from ega.geometry.plane import CommonPlanes, common_planes
 from ega.params import EgaParams, RelationParams
@@ -53,15 +56,14 @@ def generate(
     with timer.stage("relations"):
         relations = contour_relations(prims, relation_params)
     with timer.stage("egas"):
-        similar = relations.similar_pairs
         if ega_params.parents == "middle":
+            similar = relations.similar_pairs
             parents = parent_primitives(prims)
             pi, pj = parents[similar[:, 0]], parents[similar[:, 1]]
         else:
-            facing = relations.facing[relations.similar]
-            kept = np.all(facing >= 0, axis=1)  # a similar pair always has one; be safe
-            similar, facing = similar[kept], facing[kept]
-            pi, pj = facing[:, 0], facing[:, 1]
+            rows, pi, pj = facing_parents(relations, prims, ega_params.parents_per_pair,
+                                          ega_params.parent_spacing)
+            similar = relations.pairs[rows].reshape(-1, 2)
         planes = common_planes(prims, pi, pj)
         pair_contours = similar[planes.pair_index]  # degenerate pairs were dropped
         oppositions = elementary_grasps(planes, prims.position, pair_contours, ega_params)

@@ -60,6 +60,13 @@ class EgaParams:
     are opposite each other by construction, so a pair whose contours were cut unequally by an
     occlusion still gives EGA 1 and 2); ``middle`` — the middle primitive of each whole
     contour, as the paper (§4.1) chose."""
+    parents_per_pair: int = 3
+    """With ``facing`` parents: up to this many parent pairs per similar contour pair, spread
+    along the stretch where the contours face each other (the middle first), so a neighbour
+    that blocks one place, or one roll of the hand across a rim, does not block them all."""
+    parent_spacing: float = 0.010
+    """With ``facing`` parents: the least distance between two parents taken on one contour
+    [m] (a short stretch gives one)."""
 
     def __post_init__(self) -> None:
         if self.parents not in PARENT_CHOICES:

@@ -37,10 +37,9 @@ class ContourRelations:
         coc_fraction: (P,) fraction of them that are co-colour.
         similar: (P,) co-planar and co-colour contour pairs.
         contour_pairs: number of unordered contour pairs considered, C(C − 1)/2.
-        facing: (P, 2) the facing primitive pair (one of ``pairs[:, 0]``'s contour, one of
-            ``pairs[:, 1]``'s) in the middle of the stretch where the two contours face each
-            other: the middle one, along its contour, of the co-planar and co-colour
-            associations (−1 where there is none). See :func:`facing_parents`.
+        facing: (M, 3) the co-planar and co-colour associations as (pair row, primitive of
+            ``pairs[row, 0]``'s contour, of ``pairs[row, 1]``'s), each pair's in order along
+            the stretch where its two contours face each other (:func:`facing_parents`).
     """
 
     pairs: NDArray[np.int64]
@@ -49,7 +48,7 @@ class ContourRelations:
     coc_fraction: NDArray[np.float64]
     similar: NDArray[np.bool_]
     contour_pairs: int
-    facing: NDArray[np.int64] = field(default_factory=lambda: np.zeros((0, 2), np.int64))
+    facing: NDArray[np.int64] = field(default_factory=lambda: np.zeros((0, 3), np.int64))
 
     @property
     def similar_pairs(self) -> NDArray[np.int64]:
@@ -161,37 +160,64 @@ def contour_relations(prims: PrimitiveSet, params: RelationParams) -> ContourRel
         coc_fraction=coc_fraction,
         similar=similar,
         contour_pairs=n_contours * (n_contours - 1) // 2,
-        facing=_middle_associations(prims, a[passed], b[passed], ca[passed], cb[passed],
-                                    np.searchsorted(seen, key[passed]), len(seen)),
+        facing=_facing_stretches(prims, a[passed], b[passed], ca[passed], cb[passed],
+                                 np.searchsorted(seen, key[passed])),
     )
 
 
-def _middle_associations(prims: PrimitiveSet, a: NDArray, b: NDArray, ca: NDArray,
-                         cb: NDArray, row: NDArray, n_rows: int) -> NDArray[np.int64]:
-    """(n_rows, 2) per contour pair (``row`` of each association), the association in the
-    middle of the pair's facing stretch, as (primitive of the lower contour, of the higher).
-
-    Associations are taken from the lower contour's side when it has any (A → B), else from
-    the other; "middle" is the median position of their own primitive along its contour."""
-    out = np.full((n_rows, 2), -1, dtype=np.int64)
+def _facing_stretches(prims: PrimitiveSet, a: NDArray, b: NDArray, ca: NDArray, cb: NDArray,
+                      row: NDArray) -> NDArray[np.int64]:
+    """(M, 3) rows (contour pair row, primitive of the lower contour, of the higher): the
+    associations that passed, each pair's in order along the stretch where its contours face
+    each other. A pair's stretch is read on the lower contour's side (its own associations,
+    A → B) when it has any, else on the other's."""
     if not len(a):
-        return out
+        return np.zeros((0, 3), dtype=np.int64)
     where = np.zeros(len(prims) + 1, dtype=np.int64)
     for c in prims.contours:
         where[c] = np.arange(len(c))
     from_lower = ca < cb
-    # per row: prefer the lower contour's own associations (from_lower), median along it
     order = np.lexsort((where[a], ~from_lower, row))
-    r = row[order]
-    first = np.flatnonzero(np.r_[True, r[1:] != r[:-1]])
-    side = from_lower[order]
-    count = np.array([np.sum(side[s:e] == side[s]) for s, e in
-                      zip(first, np.r_[first[1:], len(r)], strict=True)])
-    pick = order[first + count // 2]
-    lower = np.where(from_lower[pick], a[pick], b[pick])
-    higher = np.where(from_lower[pick], b[pick], a[pick])
-    out[row[pick], 0], out[row[pick], 1] = lower, higher
-    return out
+    r, side = row[order], from_lower[order]
+    # keep one side per pair: the first side in the order (the lower contour's when it has any)
+    first_of_row = np.r_[True, r[1:] != r[:-1]]
+    row_side = side[np.maximum.accumulate(np.where(first_of_row, np.arange(len(r)), 0))]
+    keep = order[side == row_side]
+    lower = np.where(from_lower[keep], a[keep], b[keep])
+    higher = np.where(from_lower[keep], b[keep], a[keep])
+    return np.stack([row[keep], lower, higher], axis=1).astype(np.int64)
+
+
+def facing_parents(relations: ContourRelations, prims: PrimitiveSet, per_pair: int = 1,
+                   min_spacing: float = 0.0) -> tuple[NDArray[np.int64], NDArray[np.int64],
+                                                       NDArray[np.int64]]:
+    """Parent pairs of the similar contour pairs: (K,) pair rows, (K,) parents on the lower
+    contour, (K,) on the higher.
+
+    Each pair gives the facing association in the middle of its stretch and, with
+    ``per_pair`` > 1, more at the quantiles (k + ½)/``per_pair`` of the stretch, each at least
+    ``min_spacing`` [m] from the ones already taken (so a short stretch gives one)."""
+    f = relations.facing
+    f = f[relations.similar[f[:, 0]]] if len(f) else f
+    rows: list[int] = []
+    lo: list[int] = []
+    hi: list[int] = []
+    starts = np.flatnonzero(np.r_[True, f[1:, 0] != f[:-1, 0]]) if len(f) else np.zeros(0, int)
+    for s, e in zip(starts, np.r_[starts[1:], len(f)][:len(starts)], strict=True):
+        n = e - s
+        picks = [s + n // 2] + [s + min(n - 1, int((k + 0.5) * n / per_pair))
+                                for k in range(per_pair) if per_pair > 1]
+        taken: list[int] = []
+        for p in picks:
+            x = prims.position[f[p, 1]]
+            if all(np.linalg.norm(x - prims.position[f[t, 1]]) >= max(min_spacing, 1e-9)
+                   for t in taken):
+                taken.append(p)
+        rows += [int(f[t, 0]) for t in taken]
+        lo += [int(f[t, 1]) for t in taken]
+        hi += [int(f[t, 2]) for t in taken]
+    as_int = lambda v: np.asarray(v, dtype=np.int64)  # noqa: E731
+    return as_int(rows), as_int(lo), as_int(hi)
 
 
 def parent_primitives(prims: PrimitiveSet) -> NDArray[np.int64]:

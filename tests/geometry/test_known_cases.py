@@ -58,7 +58,7 @@ def test_box_top_from_above_gives_vertical_ega1_across_the_parents():
 
 def test_box_top_gives_ega3_and_ega4_on_each_parent():
     prims = box_top(size=(0.05, 0.05), height=0.1)
-    hyps = generate(prims)
+    hyps = generate(prims, ega_params=PAPER)
     for ega in (3, 4):
         grasps = by_type(hyps, ega)
         assert len(grasps) == 4  # two per similar pair, one on each parent
@@ -79,7 +79,7 @@ def test_box_top_gives_ega3_and_ega4_on_each_parent():
 
 
 def test_ega2_is_closed_and_opens():
-    hyps = generate(box_top())
+    hyps = generate(box_top(), ega_params=PAPER)
     ega2 = by_type(hyps, 2)
     assert len(ega2) == 2
     assert np.all(ega2.aperture == 0) and np.all(ega2.sense == OPEN)
@@ -102,7 +102,7 @@ def test_constraint_3_threshold_is_the_parameter_c():
 def test_facing_parents_sit_in_the_middle_of_the_overlap():
     # the same offset edges: they face each other for x in [0.02, 0.06]
     prims = two_edges((0, 0, 0.1), (0.06, 0, 0.1), (0.02, 0.04, 0.1), (0.10, 0.04, 0.1))
-    hyps = generate(prims)
+    hyps = generate(prims, ega_params=ONE_FACING)
     ega1 = by_type(hyps, 1)
     assert len(ega1) == 1
     i, j = ega1.parents[0]
@@ -112,12 +112,31 @@ def test_facing_parents_sit_in_the_middle_of_the_overlap():
     assert abs(ega1.tcp[0][:3, 0] @ [1.0, 0, 0]) < 0.15  # X_TCP across the edges
 
 
+ONE_FACING = EgaParams(parents_per_pair=1)
+
+
 def test_facing_and_middle_parents_agree_on_equal_edges():
     prims = box_top(size=(0.05, 0.05), height=0.1)
-    facing, middle = by_type(generate(prims), 1), by_type(generate(prims, ega_params=PAPER), 1)
+    facing = by_type(generate(prims, ega_params=ONE_FACING), 1)
+    middle = by_type(generate(prims, ega_params=PAPER), 1)
     assert len(facing) == len(middle) == 2
     np.testing.assert_allclose(np.sort(facing.position, axis=0),
                                np.sort(middle.position, axis=0), atol=0.004)
+
+
+def test_more_parents_per_pair_spread_along_the_stretch():
+    # a 10 cm box top: three places along each long pair, 15 mm apart at least
+    prims = box_top(size=(0.10, 0.05), height=0.1)
+    ega1 = by_type(generate(prims, ega_params=EgaParams(parents_per_pair=3)), 1)
+    across = ega1.take(np.flatnonzero(ega1.parent_distance < 0.06))  # across the 5 cm
+    assert len(across) == 3
+    x = np.sort(across.position[:, 0])
+    assert np.all(np.diff(x) >= 0.015) and abs(np.median(x) - prims.position[:, 0].mean()) < 0.006
+    for k in range(len(across)):  # each pair still faces across: X_TCP ⟂ the long edges
+        assert abs(across.tcp[k][:3, 0] @ [1.0, 0, 0]) < 0.15
+    # a spacing larger than the stretch leaves the middle one only
+    one = by_type(generate(prims, ega_params=EgaParams(parents_per_pair=3, parent_spacing=0.2)), 1)
+    assert len(one.take(np.flatnonzero(one.parent_distance < 0.06))) == 1
 
 
 def test_unknown_parent_choice_lists_the_valid_ones():
@@ -204,7 +223,7 @@ def test_aperture_limits_ega1_and_ega2():
     wide = box_top(size=(0.08, 0.08))  # d_p = 0.08 > d_max = 0.068
     hyps = generate(wide)
     assert not ({1, 2} & set(hyps.oppositions.ega.tolist()))
-    hyps = generate(wide, ega_params=EgaParams(max_aperture=0.1))
+    hyps = generate(wide, ega_params=EgaParams(max_aperture=0.1, parents="middle"))
     ega1 = by_type(hyps, 1)
     assert len(ega1) == 2
     np.testing.assert_allclose(ega1.aperture, 0.1)  # min(d_p + clearance, d_max)
