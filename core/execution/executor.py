@@ -44,6 +44,10 @@ class ExecutionConfig:
         hold_time: how long the object is held still before the aperture is read again [s].
         settle_time: longest wait for the arm to stop after a motion [s].
         carry: carry the object to the drop zone and release it there.
+        carry_rise: the carry goes up, across and down: the TCP crosses over at this height
+            above the drop pose [m], so what hangs below the hand (a pot held by its rim
+            hangs 8 cm) clears the objects still on the table. A straight line is used where
+            the arm cannot follow those three legs.
         back_off: distance backed off along −Z_TCP after a collision [m] (default: the
             embodiment's approach distance).
     """
@@ -54,6 +58,7 @@ class ExecutionConfig:
     hold_time: float = 0.5
     settle_time: float = 0.3
     carry: bool = True
+    carry_rise: float = 0.10
     back_off: float | None = None
 
 
@@ -214,7 +219,9 @@ class GraspExecutor:
         if r.embodiment.capabilities.symmetric and \
                 float(here[:3, 0] @ goal[:3, 0]) < 0:  # X and −X are the same grasp
             goal[:3, :2] *= -1.0
-        path = cartesian_path(self.kin, r.q, goal, self.config.motion)
+        path = self._over_the_top(r.q, here, goal)
+        if path is None:
+            path = cartesian_path(self.kin, r.q, goal, self.config.motion)
         if path is None:
             ik = self.kin.ik(goal, seed=r.q)
             if not ik.success:
@@ -222,6 +229,24 @@ class GraspExecutor:
                 return
             path = np.vstack([r.q, ik.q])
         self._move("carry", path, res, monitor="held")
+
+    def _over_the_top(self, q: NDArray[np.float64], here: NDArray[np.float64],
+                      goal: NDArray[np.float64]) -> NDArray[np.float64] | None:
+        """Joint waypoints up (keeping the orientation), across at the crossing height
+        (turning to the drop orientation), and down to ``goal``; None if a leg has no IK."""
+        rise = self.config.carry_rise
+        if rise <= 0:
+            return None
+        top = max(float(here[2, 3]), float(goal[2, 3]) + rise)
+        up, over = here.copy(), goal.copy()
+        up[2, 3] = over[2, 3] = top
+        legs = [np.asarray(q, float)[None]]
+        for target in (up, over, goal):
+            leg = cartesian_path(self.kin, legs[-1][-1], target, self.config.motion)
+            if leg is None:
+                return None
+            legs.append(leg[1:])
+        return np.vstack(legs)
 
     def _release_and_home(self, res: AttemptResult, truth: TruthTracker, tcp_retreat: float,
                           released_key: str | None = None) -> None:

@@ -37,6 +37,21 @@ def test_box_is_grasped_carried_and_dropped_within_speed_limits(rx60, world_with
     json.dumps(res.to_dict(), allow_nan=False)
 
 
+def test_the_carry_crosses_above_the_drop_pose(rx60, world_with):
+    world, robot = world_with("box_small")
+    ex = GraspExecutor(robot)
+    goal = robot.interface.drop_tcp
+    start = top_grasp(world.objects[0], rx60.capabilities).tcp.copy()
+    start[2, 3] += ex.config.lift_height  # where a lifted box is
+    q0 = ex.kin.ik(start, seed=rx60.home).q
+    path = ex._over_the_top(q0, ex.kin.fk(q0), goal)
+    z = np.array([ex.kin.fk(q)[2, 3] for q in path])
+    top = goal[2, 3] + ex.config.carry_rise
+    assert z.max() >= top - 1e-3 and z[0] < top - 0.05  # up from the lift, over at the top
+    np.testing.assert_allclose(ex.kin.fk(path[-1])[:3, 3], goal[:3, 3], atol=1e-3)
+    assert np.all(np.abs(np.diff(path, axis=0)).max(axis=1) <= ex.config.motion.max_joint_jump)
+
+
 def test_inside_out_grasp_opens_in_a_cup(rx60, world_with):
     world, robot = world_with("cup")
     T = np.eye(4)
