@@ -153,11 +153,14 @@ PLANNING_WORLDS = {
 def planning_filter(planning_world: str, prims: PrimitiveSet, embodiment: Any,
                     kin_at: Callable[[float], Any], surfaces: list[SurfaceBox],
                     params: FilterParams,
-                    occupancy_params: OccupancyParams | None = None) -> GraspFilter:
+                    occupancy_params: OccupancyParams | None = None,
+                    relations: Any = None) -> GraspFilter:
     """The filter stage of one capture in the chosen planning world (:data:`PLANNING_WORLDS`).
 
     Only what lies in the region of interest (grown by the map's margin for ``surfaces``) enters
-    the planning world (paper §5.2): the robot's own edges would block every approach."""
+    the planning world (paper §5.2): the robot's own edges would block every approach.
+    ``relations``: the capture's contour relations, if already computed (for the inferred
+    faces, :mod:`ega.faces`)."""
     if planning_world not in PLANNING_WORLDS:
         from ega.errors import UnknownNameError
 
@@ -171,8 +174,19 @@ def planning_filter(planning_world: str, prims: PrimitiveSet, embodiment: Any,
     region = region_of(workspace, occ)
     supports = [Support(tuple(np.subtract(s.centre, np.divide(s.size, 2))),
                         tuple(np.add(s.centre, np.divide(s.size, 2)))) for s in surfaces]
+    faces = None
+    if occ.infer_faces:
+        from ega.faces import face_points
+
+        if relations is None:
+            from ega.geometry.contours import contour_relations
+            from ega.params import RelationParams
+
+            relations = contour_relations(prims, RelationParams())
+        faces = face_points(prims, relations)
+        faces = faces[in_box(faces, region)]
     grid = build_occupancy(prims.surface, region, prims.position[in_box(prims.position, region)],
-                           supports, occ)
+                           supports, occ, faces=faces)
     return GraspFilter(kin_at, workspace, np.zeros((0, 3)), surfaces, params,
                        reference=embodiment.home, occupancy=grid, primitives=prims,
                        grasp_depth=embodiment.capabilities.grasp_depth,
@@ -293,7 +307,7 @@ class Exploration:
                     grasps, scores = grasps.take(order), scores[order]
                 with timer.stage("filtering"):
                     gf = planning_filter(cfg.planning_world, prims, embodiment, kin_at,
-                                         surfaces, filter_params)
+                                         surfaces, filter_params, relations=hyps.relations)
                     filtered = gf.run(grasps, np.arange(len(grasps)), robot.q)
                 summary.hypotheses += len(grasps)
                 summary.captures += 1

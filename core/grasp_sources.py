@@ -49,6 +49,9 @@ class Proposal:
 
     grasps: Oppositions
     counts: dict[str, int]
+    relations: Any = None
+    """The contour relations the source computed (:class:`ega.geometry.contours.
+    ContourRelations`), reused for the faces of the planning world; None if it has none."""
 
 
 @runtime_checkable
@@ -75,7 +78,7 @@ class EgaSource:
         from ega.hypotheses import generate
 
         hyps = generate(primitives, ega_params=self.ega_params)
-        return Proposal(self.embodiment.realise(hyps.oppositions), hyps.counts)
+        return Proposal(self.embodiment.realise(hyps.oppositions), hyps.counts, hyps.relations)
 
 
 @dataclass(eq=False)

@@ -5,6 +5,8 @@ Every voxel of the region (edge ``resolution``) is, as seen from the camera
 
 - ``SURFACE`` — a measured surface point lies in it;
 - ``EDGE`` — a reconstructed edge primitive lies in it (kept even where no depth was measured);
+- ``FACE`` — on a face inferred from a closed loop of co-planar contours (:mod:`ega.faces`),
+  where the camera did not see through it (measured depth wins);
 - ``HIDDEN`` — behind a measured surface along the camera ray, by at most ``hidden_depth``: the
   solid just behind what is seen (objects have a thickness). Not free for fingers;
 - ``FREE`` — in front of the measured surface at its pixel (the ray passed through it);
@@ -28,10 +30,10 @@ from numpy.typing import ArrayLike, NDArray
 
 from ega.surfaces import SeenSurface
 
-FREE, SURFACE, EDGE, HIDDEN, UNKNOWN, SUPPORT = 0, 1, 2, 3, 4, 5
+FREE, SURFACE, EDGE, HIDDEN, UNKNOWN, SUPPORT, FACE = 0, 1, 2, 3, 4, 5, 6
 STATE_NAMES = {FREE: "free", SURFACE: "surface", EDGE: "edge", HIDDEN: "hidden",
-               UNKNOWN: "unknown", SUPPORT: "support"}
-OCCUPIED = np.array([SURFACE, EDGE, HIDDEN, SUPPORT], dtype=np.uint8)
+               UNKNOWN: "unknown", SUPPORT: "support", FACE: "face"}
+OCCUPIED = np.array([SURFACE, EDGE, HIDDEN, SUPPORT, FACE], dtype=np.uint8)
 """The states that are not free for fingers."""
 FloatArray = NDArray[np.float64]
 
@@ -56,6 +58,8 @@ class OccupancyParams:
     """Occupied cells this close to a grasp's own contact edges do not reject it [m]."""
     max_voxels: int = 4_000_000
     """Refuse a region with more voxels than this (memory: one byte each)."""
+    infer_faces: bool = True
+    """Mark the faces bounded by closed co-planar contour loops (:mod:`ega.faces`)."""
 
     def __post_init__(self) -> None:
         if not (np.isfinite(self.resolution) and 0.001 <= self.resolution <= 0.05):
@@ -124,7 +128,7 @@ class OccupancyMap:
     def occupied_centres(self) -> FloatArray:
         """(M, 3) centres of the voxels that are not free for fingers [m], but for the
         supports (boxes of their own in the planning world)."""
-        return self.centres(SURFACE, EDGE, HIDDEN)
+        return self.centres(SURFACE, EDGE, HIDDEN, FACE)
 
     def counts(self) -> dict[str, int]:
         """Voxels per state."""
@@ -142,9 +146,12 @@ def region_of(workspace: ArrayLike, params: OccupancyParams) -> FloatArray:
 
 def build_occupancy(surface: SeenSurface | None, region: ArrayLike,
                     edges: ArrayLike | None = None, supports: Sequence[Support] = (),
-                    params: OccupancyParams | None = None) -> OccupancyMap:
-    """The occupancy of ``region`` [[min], [max]] [m] from ``surface`` (None: edges only) and
-    the edge primitive positions ``edges`` (N, 3) [m], without the known ``supports``."""
+                    params: OccupancyParams | None = None,
+                    faces: ArrayLike | None = None) -> OccupancyMap:
+    """The occupancy of ``region`` [[min], [max]] [m] from ``surface`` (None: edges only), the
+    edge primitive positions ``edges`` (N, 3) [m] and the points ``faces`` (M, 3) [m] on
+    inferred faces (marked where nothing was seen through them), without the known
+    ``supports``."""
     p = params or OccupancyParams()
     region = np.asarray(region, dtype=float).reshape(2, 3)
     r = p.resolution
@@ -160,6 +167,15 @@ def build_occupancy(surface: SeenSurface | None, region: ArrayLike,
         ijk, inside = grid.index(pts)
         ijk = ijk[inside]
         grid.state[ijk[:, 0], ijk[:, 1], ijk[:, 2]] = SURFACE
+    if faces is not None and len(faces):
+        f = np.asarray(faces, dtype=float).reshape(-1, 3)
+        f = f[np.all(np.isfinite(f), axis=1)]
+        f = f[~on_supports(f, supports, p.support_margin)]
+        ijk, inside = grid.index(f)
+        ijk = ijk[inside]
+        cell = grid.state[ijk[:, 0], ijk[:, 1], ijk[:, 2]]
+        ijk = ijk[(cell == UNKNOWN) | (cell == HIDDEN)]  # not where the camera saw through
+        grid.state[ijk[:, 0], ijk[:, 1], ijk[:, 2]] = FACE
     if edges is not None:
         e = np.asarray(edges, dtype=float).reshape(-1, 3)
         e = e[np.all(np.isfinite(e), axis=1)]

@@ -168,6 +168,7 @@ def draw_primitives(rec: SceneRecording, prims: PrimitiveSet, length: float = 0.
 
 SURFACE_COLOR = (0.55, 0.6, 0.7)
 HIDDEN_COLOR = (0.85, 0.35, 0.25)
+FACE_COLOR = (0.35, 0.7, 0.45)
 
 
 def draw_surface(rec: SceneRecording, prims: PrimitiveSet, max_points: int = 20000) -> int:
@@ -184,15 +185,15 @@ def draw_surface(rec: SceneRecording, prims: PrimitiveSet, max_points: int = 200
 
 def draw_occupancy(rec: SceneRecording, occupancy: Any) -> int:
     """The planning world's occupied voxels (``/ega/occupancy``): seen surfaces and edges grey,
-    the hidden band behind them red. Returns the number drawn."""
-    from ega.occupancy import EDGE, HIDDEN, SURFACE
+    the hidden band behind them red, faces inferred from contours green. Returns the number
+    drawn."""
+    from ega.occupancy import EDGE, FACE, HIDDEN, SURFACE
 
-    seen = occupancy.centres(SURFACE, EDGE)
-    hidden = occupancy.centres(HIDDEN)
-    colors = np.vstack([np.tile(SURFACE_COLOR, (len(seen), 1)),
-                        np.tile(HIDDEN_COLOR, (len(hidden), 1))])
-    return shapes.draw_points(rec, f"{ROOT}/occupancy", np.vstack([seen, hidden]), colors,
-                              size=occupancy.resolution)
+    parts = [(occupancy.centres(SURFACE, EDGE), SURFACE_COLOR),
+             (occupancy.centres(HIDDEN), HIDDEN_COLOR), (occupancy.centres(FACE), FACE_COLOR)]
+    colors = np.vstack([np.tile(c, (len(p), 1)) for p, c in parts])
+    return shapes.draw_points(rec, f"{ROOT}/occupancy", np.vstack([p for p, _ in parts]),
+                              colors, size=occupancy.resolution)
 
 
 def draw_contours(rec: SceneRecording, prims: PrimitiveSet) -> int:
