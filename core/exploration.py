@@ -35,7 +35,9 @@ from ega.sim_embodiment import kinematics_at
 from ega.specs import RankingContext
 from ega.timing import StageTimer
 
-STAGES = ("perception", "hypotheses", "ranking", "filtering", "execution")
+STAGES = ("capture", "perception", "hypotheses", "ranking", "filtering", "execution")
+TO_GRASP = ("perception", "hypotheses", "ranking", "filtering")
+"""The stages from a capture to its chosen grasp (the images in hand to a grasp to execute)."""
 SCENE_CHANGING = ("successful", "unstable", "collision")
 
 
@@ -97,6 +99,8 @@ class RunSummary:
     in the last capture (:func:`ega.coverage.why_left`)."""
     timer: StageTimer = field(default_factory=StageTimer)
     wall: float = 0.0
+    to_grasp: list[float] = field(default_factory=list)
+    """Per capture: seconds from the images to the chosen grasp (:data:`TO_GRASP` stages)."""
 
     def count(self, label: str, ega: int) -> None:
         """Add one attempt's label."""
@@ -108,7 +112,6 @@ class RunSummary:
     def to_json(self) -> dict[str, Any]:
         """The ``ega.run/1`` document."""
         seconds = {"total": self.wall, **{s: self.timer.seconds.get(s, 0.0) for s in STAGES}}
-        seconds["perception"] = seconds.pop("perception")
         outcomes = {k: self.outcomes.get(k, 0) for k in
                     ("successful", "unstable", "collision", "unsuccessful", "aborted")}
         return {
@@ -122,9 +125,12 @@ class RunSummary:
             "backend": self.config.backend, "ranker": self.config.ranker,
             "grasp_source": self.config.grasp_source,
             "planning_world": self.config.planning_world,
-            "seconds": {"total": self.wall, "perception": seconds["perception"],
+            "seconds": {"total": self.wall, "capture": seconds["capture"],
+                        "perception": seconds["perception"],
                         "hypotheses": seconds["hypotheses"] + seconds["ranking"],
-                        "filtering": seconds["filtering"], "execution": seconds["execution"]},
+                        "filtering": seconds["filtering"], "execution": seconds["execution"],
+                        "to_grasp_median": float(np.median(self.to_grasp))
+                        if self.to_grasp else None},
             "memory": self.config.memory, "run_id": self.run_id,
         }
 
@@ -291,8 +297,10 @@ class Exploration:
         last: tuple[Oppositions, list[str]] | None = None
         try:
             while summary.attempts < cfg.attempts:
-                with timer.stage("perception"):
+                with timer.stage("capture"):  # the simulated camera: not the method's time
                     capture = world.capture()
+                before = sum(timer.seconds.get(s, 0.0) for s in TO_GRASP)
+                with timer.stage("perception"):
                     prims = backend.perceive(capture)
                 with timer.stage("hypotheses"):
                     hyps = source.propose(capture, prims)
@@ -309,6 +317,8 @@ class Exploration:
                     gf = planning_filter(cfg.planning_world, prims, embodiment, kin_at,
                                          surfaces, filter_params, relations=hyps.relations)
                     filtered = gf.run(grasps, np.arange(len(grasps)), robot.q)
+                summary.to_grasp.append(sum(timer.seconds.get(s, 0.0) for s in TO_GRASP)
+                                        - before)
                 summary.hypotheses += len(grasps)
                 summary.captures += 1
                 hyp_ids = self._store_capture(memory, run_id, capture, prims, hyps, grasps,

@@ -58,8 +58,11 @@ class OccupancyParams:
     """Occupied cells this close to a grasp's own contact edges do not reject it [m]."""
     max_voxels: int = 4_000_000
     """Refuse a region with more voxels than this (memory: one byte each)."""
-    infer_faces: bool = True
-    """Mark the faces bounded by closed co-planar contour loops (:mod:`ega.faces`)."""
+    infer_faces: bool = False
+    """Mark the faces bounded by closed co-planar contour loops (:mod:`ega.faces`). Off by
+    default: on the stereo backend they added 0.0 % of the exact map's surface voxels beyond
+    what the dense depth (with its row-gap fill) and the edges already cover, for 0.04 s a
+    capture (``benchmarks/bench_surfaces.py``; docs/planning-world.md)."""
 
     def __post_init__(self) -> None:
         if not (np.isfinite(self.resolution) and 0.001 <= self.resolution <= 0.05):

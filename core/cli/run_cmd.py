@@ -76,6 +76,10 @@ def run(embodiment: str, scene: str, attempts: int, seed: int, backend: str, ran
                f"{summary.lifted}; {summary.captures} captures, {summary.hypotheses} hypotheses")
     sec = data["seconds"]
     rate = 60.0 * summary.attempts / max(sec["total"], 1e-9)
-    click.echo("time [s]: " + ", ".join(f"{k} {v:.1f}" for k, v in sec.items())
+    stages = {k: v for k, v in sec.items() if k != "to_grasp_median"}
+    click.echo("time [s]: " + ", ".join(f"{k} {v:.1f}" for k, v in stages.items())
                + f"  ({rate:.0f} attempts/min)")
+    if sec["to_grasp_median"] is not None:
+        click.echo(f"from the images to the chosen grasp: median {sec['to_grasp_median']:.2f} s "
+                   f"per capture")
     click.echo(f"memory: {memory_path}")

@@ -68,8 +68,13 @@ def test_run_cli_json(tmp_path):
     assert data["format"] == "ega.run/1" and data["attempts"] == 2
     assert set(data["outcomes"]) == {"successful", "unstable", "collision", "unsuccessful",
                                      "aborted"}
-    assert set(data["seconds"]) == {"total", "perception", "hypotheses", "filtering",
-                                    "execution"}
+    assert set(data["seconds"]) == {"total", "capture", "perception", "hypotheses", "filtering",
+                                    "execution", "to_grasp_median"}
+    # the images to the chosen grasp: one capture's share of the stages it spans
+    sec = data["seconds"]
+    assert 0 < sec["to_grasp_median"] <= \
+        sec["perception"] + sec["hypotheses"] + sec["filtering"] + 1e-6
+    assert data["placed"] and set(data["left"]) <= set(data["placed"])
     assert data["objects"] >= 1 and data["hypotheses"] > 0
     assert data["backend"] == "oracle" and data["planning_world"] == "surfaces"
     # the last capture's filter funnel, in one line, in filter order
