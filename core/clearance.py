@@ -12,7 +12,9 @@ its parents is empty at the grasp plane (the closed fingers go down there and op
   that finger's path must be *seen* free (the camera looked through it), not merely unknown.
 
 Cells within ``contact_radius`` of the grasp's own contours (the edges it grasps) do not count
-(docs/planning-world.md).
+for the fingertips' paths; across the opening of an EGA 2, only the outer ``contact_radius`` of
+each side does not count and the middle always does, so a narrow pair on a solid top (a bar's
+two silhouettes 2 cm apart) is not let through (docs/planning-world.md).
 """
 
 from __future__ import annotations
@@ -75,8 +77,21 @@ def has_room(grasps: Oppositions, occupancy: OccupancyMap, primitives: Primitive
     blocked |= strict.reshape(-1) & finite & (state != FREE)
     hit = np.flatnonzero(blocked)
     if len(hit) and len(primitives) and contact_radius > 0:
-        hit = hit[~_near_own_contours(flat[hit], hit // s, grasps, primitives,
-                                      contact_radius + 0.5 * occupancy.resolution)]
+        # the fingertips touch the contours: cells within contact_radius of them do not count;
+        # the opening of an EGA 2 lies between them: there only the outer contact_radius of
+        # each side does not count, and never the middle (where the closed fingers go down)
+        finger = owner[hit % s] != 0
+        near = np.zeros(len(hit), dtype=bool)
+        if finger.any():
+            near[finger] = _near_own_contours(flat[hit[finger]], hit[finger] // s, grasps,
+                                              primitives,
+                                              contact_radius + 0.5 * occupancy.resolution)
+        g = hit[~finger] // s
+        x = np.einsum("ij,ij->i", flat[hit[~finger]] - grasps.tcp[g, :3, 3],
+                      grasps.tcp[g, :3, 0])
+        near[~finger] = np.abs(x) > np.maximum(0.5 * grasps.parent_distance[g] - contact_radius,
+                                               0.5 * occupancy.resolution)
+        hit = hit[~near]
     out = np.ones(n, dtype=bool)
     out[hit // s] = False
     return out

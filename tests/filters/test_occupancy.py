@@ -149,6 +149,11 @@ def test_ega2_needs_an_empty_inside(grid):
     cup = _edges((cx - r, cy, ch), (cx + r, cy, ch))
     in_cup = _grasp((cx, cy, ch), (1, 0, 0), down, 0.0, 2 * r, 2, OPEN)
     assert has_room(in_cup, grid, cup, grasp_depth=0.02)[0]
+    # a narrow pair on the solid top (2 cm apart, a bar's two silhouettes): the cells around
+    # its own contours do not let the opening through, as they do the fingertips
+    narrow = _edges((bx - 0.01, by, bz), (bx + 0.01, by, bz))
+    between = _grasp((bx, by, bz), (1, 0, 0), down, 0.0, 0.02, 2, OPEN)
+    assert not has_room(between, grid, narrow, grasp_depth=0.02)[0]
 
 
 def test_ega1_beside_a_box_has_room_and_not_when_too_tight(grid):
