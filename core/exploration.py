@@ -1,8 +1,10 @@
 """The grasping behaviour of the paper's Fig. 10, for any simulated embodiment:
 
-capture → perceive → hypotheses → rank → filter (≤ 5 accepted) → execute the accepted ones in
-order until the scene has changed → capture again; until the attempt budget is spent or nothing
-is left to try. Every capture and attempt goes to the episodic memory as it happens.
+capture → perceive → hypotheses → rank → filter (≤ ``max_accepted`` accepted) → execute the
+accepted ones in order until the scene has changed → capture again; until the attempt budget is
+spent or nothing is left to try. Every capture and attempt goes to the episodic memory as it
+happens. The paper accepted 5 per capture; ``ega`` accepts 1 by default and looks again after
+every attempt (:attr:`RunConfig.max_accepted`).
 
 "The scene has changed" is decided from what the hand senses, not from the simulator: after a
 *successful*, *unstable* or *collision* attempt the robot looks again; after an *unsuccessful*
@@ -52,7 +54,11 @@ class RunConfig:
     backend: str = "stereo"
     ranker: str = "verticality"
     memory: str = "ega-memory.db"
-    max_accepted: int = 5
+    max_accepted: int = 1
+    """Hypotheses accepted per capture and tried in order until the scene changes. The paper
+    accepted 5; ``ega`` looks again after every attempt (1): the filter stops at the first
+    grasp that passes, so the time from the images to the chosen grasp is the time to find
+    that one, and an unsuccessful attempt (rare) costs one more capture instead."""
     planner_timeout: float = 1.0
     repeat_distance: float = 0.01
     """A hypothesis this close (P_TCP) to a failed attempt of the same type is not retried [m]."""
@@ -100,7 +106,8 @@ class RunSummary:
     timer: StageTimer = field(default_factory=StageTimer)
     wall: float = 0.0
     to_grasp: list[float] = field(default_factory=list)
-    """Per capture: seconds from the images to the chosen grasp (:data:`TO_GRASP` stages)."""
+    """Per capture that chose a grasp: seconds from the images to that grasp (the
+    :data:`TO_GRASP` stages; the last capture of a run that found nothing is not counted)."""
 
     def count(self, label: str, ega: int) -> None:
         """Add one attempt's label."""
@@ -317,8 +324,9 @@ class Exploration:
                     gf = planning_filter(cfg.planning_world, prims, embodiment, kin_at,
                                          surfaces, filter_params, relations=hyps.relations)
                     filtered = gf.run(grasps, np.arange(len(grasps)), robot.q)
-                summary.to_grasp.append(sum(timer.seconds.get(s, 0.0) for s in TO_GRASP)
-                                        - before)
+                if filtered.accepted:  # a capture that chose a grasp
+                    summary.to_grasp.append(sum(timer.seconds.get(s, 0.0) for s in TO_GRASP)
+                                            - before)
                 summary.hypotheses += len(grasps)
                 summary.captures += 1
                 hyp_ids = self._store_capture(memory, run_id, capture, prims, hyps, grasps,

@@ -31,8 +31,9 @@ def _progress(done: int, budget: int, label: str) -> None:
 @click.option("--memory", "memory_path", default="ega-memory.db", show_default=True,
               type=click.Path(dir_okay=False), help="Episodic-memory file (SQLite).")
 @click.option("--resume", is_flag=True, help="Continue the last unfinished run in --memory.")
-@click.option("--max-accepted", type=click.IntRange(min=1), default=5, show_default=True,
-              help="Hypotheses accepted per capture.")
+@click.option("--max-accepted", type=click.IntRange(min=1), default=1, show_default=True,
+              help="Hypotheses accepted per capture, tried in order until the scene changes "
+                   "(the paper: 5).")
 @click.option("--planning-world", type=click.Choice(["surfaces", "edges"]), default="surfaces",
               show_default=True,
               help="surfaces: occupancy map of what the backend sees, with the finger-room "
@@ -81,5 +82,5 @@ def run(embodiment: str, scene: str, attempts: int, seed: int, backend: str, ran
                + f"  ({rate:.0f} attempts/min)")
     if sec["to_grasp_median"] is not None:
         click.echo(f"from the images to the chosen grasp: median {sec['to_grasp_median']:.2f} s "
-                   f"per capture")
+                   f"(captures that chose one)")
     click.echo(f"memory: {memory_path}")

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -31,13 +32,14 @@ TOP_K = 20
 _HALF_TURN_Z = np.diag([-1.0, -1.0, 1.0])
 
 
-def ranked_hypotheses(prims: PrimitiveSet) -> Oppositions:
-    """All hypotheses of ``prims``, best first by the ``verticality`` ranker."""
+def ranked_hypotheses(prims: PrimitiveSet, ega_params: Any = None) -> Oppositions:
+    """All hypotheses of ``prims`` (EGA parameters ``ega_params``, default the defaults),
+    best first by the ``verticality`` ranker."""
     from ega.hypotheses import generate
     from ega.rankers import VerticalityRanker, rank
     from ega.specs import RankingContext
 
-    grasps = generate(prims).oppositions
+    grasps = generate(prims, ega_params=ega_params).oppositions
     scores = VerticalityRanker().score(grasps, RankingContext(prims.camera_position))
     return grasps.take(rank(scores))
 
@@ -129,6 +131,7 @@ def stereo_visible(prims: PrimitiveSet, capture: Capture,
                         camera_position=prims.camera_position, pixel=prims.pixel[keep])
 
 
-def primitive_agreement(a: PrimitiveSet, b: PrimitiveSet, k: int = TOP_K) -> Agreement:
+def primitive_agreement(a: PrimitiveSet, b: PrimitiveSet, k: int = TOP_K,
+                        ega_params: Any = None) -> Agreement:
     """:func:`agreement` of the ranked hypotheses of two primitive sets."""
-    return agreement(ranked_hypotheses(a), ranked_hypotheses(b), k)
+    return agreement(ranked_hypotheses(a, ega_params), ranked_hypotheses(b, ega_params), k)

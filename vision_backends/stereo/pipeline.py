@@ -10,8 +10,11 @@ Beside the edges, the stage ``dense`` matches the rectified pair densely (SGBM,
 
 from __future__ import annotations
 
+import time
 from collections.abc import Mapping
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -126,17 +129,33 @@ class StereoBackend:
         with timer.stage("rectify"):
             rect = make_rectification(capture.calibration)
             left, right = rect.apply(left, right)
-        dense = None
-        if p.dense.enabled:
-            with timer.stage("dense"):
-                dense = dense_depth(left, right, rect, p.dense)
-        with timer.stage("filter"):
-            mono = [monogenic(img, p.filter) for img in (left, right)]
-        with timer.stage("idim"):
-            idim = [intrinsic_dimensionality(m, p.filter.wavelength, p.idim) for m in mono]
-        with timer.stage("primitives2d"):
-            pl, pr = (extract_primitives(img, m, d, p.extract)
-                      for img, m, d in zip((left, right), mono, idim, strict=True))
+        # the dense matcher and the two images' filter → idim → primitives chains are
+        # independent: run them side by side (OpenCV and numpy's large array operations
+        # release the GIL). Each stage reports the longer of its two images' times.
+        def timed_dense() -> tuple[Any, float]:
+            t0 = time.perf_counter()
+            return dense_depth(left, right, rect, p.dense), time.perf_counter() - t0
+
+        def chain(img: NDArray[np.uint8]) -> tuple[Any, StageTimer]:
+            t = StageTimer()
+            with t.stage("filter"):
+                m = monogenic(img, p.filter)
+            with t.stage("idim"):
+                d = intrinsic_dimensionality(m, p.filter.wavelength, p.idim)
+            with t.stage("primitives2d"):
+                prims2d = extract_primitives(img, m, d, p.extract)
+            return prims2d, t
+
+        with ThreadPoolExecutor(max_workers=3) as pool:
+            dense_job = pool.submit(timed_dense) if p.dense.enabled else None
+            jobs = [pool.submit(chain, img) for img in (left, right)]
+            (pl, tl), (pr, tr) = (j.result() for j in jobs)
+            dense, dense_seconds = dense_job.result() if dense_job is not None else (None, 0.0)
+        if dense_job is not None:
+            timer.seconds["dense"] = timer.seconds.get("dense", 0.0) + dense_seconds
+        for name in ("filter", "idim", "primitives2d"):
+            timer.seconds[name] = timer.seconds.get(name, 0.0) + max(tl.seconds[name],
+                                                                     tr.seconds[name])
         with timer.stage("match"):
             matches = match(pl, pr, rect.focal, rect.baseline, p.match)
         with timer.stage("reconstruct"):
