@@ -283,7 +283,7 @@ class Exploration:
         world, robot = robot_world(embodiment, cfg.scene, seed=cfg.seed)
         executor = GraspExecutor(robot)
         rng = np.random.default_rng(cfg.seed)
-        memory = EpisodicMemory(cfg.memory)
+        memory = EpisodicMemory(cfg.memory, create=not self.resume)
         run_id, tried = self._start(memory, world, embodiment)
         from ega.coverage import instance_names
 
@@ -403,6 +403,12 @@ class Exploration:
             if stored != wanted:
                 raise EgaError(f"{cfg.memory}: the unfinished run {run.id} was {stored}, "
                                f"not {wanted}")
+            digest = world_digest(world)
+            if run.config.get("world_digest", digest) != digest:
+                raise EgaError(f"{cfg.memory}: the unfinished run {run.id} began in another "
+                               f"world: scene {cfg.scene!r} now gives other objects or sizes "
+                               f"(world digest {digest[:12]}, the run's "
+                               f"{run.config['world_digest'][:12]})")
             state = memory.last_world_state(run.id)
             if state is not None:
                 world.set_state(state)
@@ -411,7 +417,8 @@ class Exploration:
             return run.id, tried
         return memory.start_run(
             embodiment=cfg.embodiment, backend=cfg.backend, ranker=cfg.ranker, scene=cfg.scene,
-            seed=cfg.seed, attempt_budget=cfg.attempts, config=cfg.as_dict(),
+            seed=cfg.seed, attempt_budget=cfg.attempts,
+            config={**cfg.as_dict(), "world_digest": world_digest(world)},
             versions=_versions()), []
 
     def _replay_counts(self, memory: Any, run_id: int, summary: RunSummary) -> None:
@@ -446,6 +453,22 @@ class Exploration:
         occ = getattr(filtered, "occupancy", None)
         window = None if occ is None else prims.surface.window_of(occ.lower, occ.upper)
         return crop_surface(prims.surface, window)
+
+
+def world_digest(world: Any) -> str:
+    """SHA-256 of what makes a scene's world this world: its objects (names, masses, geom types
+    and sizes) and the model's state size. A resumed run must find the same."""
+    import hashlib
+
+    m = world.model
+    h = hashlib.sha256(f"nq={m.nq} nv={m.nv}".encode())
+    for o in world.objects:
+        ids = np.asarray(o.geom_ids, dtype=np.int64)
+        h.update(o.name.encode())
+        h.update(np.round([float(o.mass)], 6).tobytes())
+        h.update(np.asarray(m.geom_type[ids], np.int64).tobytes())
+        h.update(np.round(np.asarray(m.geom_size[ids], float), 6).tobytes())
+    return h.hexdigest()
 
 
 def _versions() -> dict[str, str]:

@@ -142,34 +142,86 @@ class RunInfo:
 
 
 class EpisodicMemory:
-    """An episodic-memory file (created on first use).
+    """An episodic-memory file.
 
     Args:
         path: the SQLite file.
+        read_only: open an existing memory for reading only (``ega memory``, ``ega report``,
+            ``ega learn``): the file is never written, migrated or switched to WAL.
+        create: in write mode, create the file when it does not exist (False: ``--resume``).
+
+    A writer holds ``<path>.lock`` (an OS file lock, released when the process ends, also by
+    ``kill -9``) while the memory is open: a second writer is refused with a one-line error. A
+    file that is not an ega memory (a foreign SQLite database, a newer schema) is refused,
+    never changed.
     """
 
-    def __init__(self, path: str | Path) -> None:
+    def __init__(self, path: str | Path, *, read_only: bool = False, create: bool = True
+                 ) -> None:
         self.path = Path(path)
+        self.read_only = read_only
+        self._lock: Any = None
+        if (read_only or not create) and not self.path.is_file():
+            raise InputError(str(path), "file", "does not exist")
+        if not read_only:
+            self._take_lock()
         try:
-            self.db = sqlite3.connect(self.path, isolation_level=None)  # explicit transactions
-            self.db.execute("PRAGMA journal_mode=WAL")
-            self.db.execute("PRAGMA synchronous=NORMAL")
-            self.db.execute("PRAGMA foreign_keys=ON")
+            if read_only:
+                self.db = sqlite3.connect(f"{self.path.resolve().as_uri()}?mode=ro", uri=True,
+                                          isolation_level=None)
+            else:
+                self.db = sqlite3.connect(self.path, isolation_level=None)  # explicit
             version = self.db.execute("PRAGMA user_version").fetchone()[0]
+            tables = {r[0] for r in self.db.execute(
+                "SELECT name FROM sqlite_master WHERE type='table'")}
         except sqlite3.DatabaseError as exc:
+            self._release()
             raise InputError(str(path), "file", f"is not an ega memory (SQLite: {exc})") from None
         if version not in (0, SCHEMA_VERSION, *MIGRATIONS):
+            self.close()
             raise InputError(str(path), "user_version",
                              f"schema {version}; this ega reads schema {SCHEMA_VERSION}")
+        if (version == 0 and tables) or (version and "runs" not in tables):
+            self.close()
+            raise InputError(str(path), "file", "is not an ega memory (it holds other tables: "
+                             f"{', '.join(sorted(tables))})")
+        if read_only:
+            if version == 0:
+                self.close()
+                raise InputError(str(path), "file", "is not an ega memory (empty)")
+            return
+        self.db.execute("PRAGMA journal_mode=WAL")
+        self.db.execute("PRAGMA synchronous=NORMAL")
+        self.db.execute("PRAGMA foreign_keys=ON")
         if version == 0:  # executescript commits on its own: a script of idempotent CREATEs
             self.db.executescript(SCHEMA + f"PRAGMA user_version={SCHEMA_VERSION};")
         while version in MIGRATIONS:  # older files gain the new tables, nothing else changes
             self.db.executescript(MIGRATIONS[version])
             version = self.db.execute("PRAGMA user_version").fetchone()[0]
 
+    def _take_lock(self) -> None:
+        from filelock import FileLock, Timeout
+
+        lock = FileLock(str(self.path) + ".lock", timeout=0)
+        try:
+            lock.acquire()
+        except Timeout:
+            raise InputError(str(self.path), "lock", f"another ega process is writing to it "
+                             f"({lock.lock_file} is held)") from None
+        self._lock = lock
+
+    def _release(self) -> None:
+        if self._lock is not None:
+            self._lock.release()
+            self._lock = None
+
     def close(self) -> None:
-        """Close the file."""
-        self.db.close()
+        """Close the file (and release the writer's lock)."""
+        try:
+            if hasattr(self, "db"):
+                self.db.close()
+        finally:
+            self._release()
 
     def __enter__(self) -> EpisodicMemory:
         return self
@@ -248,8 +300,11 @@ class EpisodicMemory:
     def surface(self, capture_id: int) -> SeenSurface | None:
         """The surface stored with a capture (its crop around the region of interest), or
         None."""
-        row = self.db.execute("SELECT source, camera, depth FROM surfaces WHERE capture_id=?",
-                              (capture_id,)).fetchone()
+        try:
+            row = self.db.execute("SELECT source, camera, depth FROM surfaces "
+                                  "WHERE capture_id=?", (capture_id,)).fetchone()
+        except sqlite3.OperationalError:  # a schema-1 file opened read-only: no surfaces
+            return None
         if row is None:
             return None
         cam = json.loads(row[1])

@@ -128,7 +128,7 @@ def learn(memories: Sequence[str | Path], model: str | Path, seed: int = 0) -> d
     rows: list[dict[str, Any]] = []
     for path in memories:
         if Path(path).is_file():
-            with EpisodicMemory(path) as memory:
+            with EpisodicMemory(path, read_only=True) as memory:
                 rows.extend(memory.attempts())
     data = Dataset.from_attempts(rows)
     trainable = data.label != "unstable"

@@ -28,7 +28,7 @@ def learn(file: str, repeats: int, top: int, test_fraction: float, seed: int, ou
 
     if not Path(file).is_file():
         raise InputError(file, "file", "does not exist")
-    with EpisodicMemory(file) as memory:
+    with EpisodicMemory(file, read_only=True) as memory:
         data = Dataset.from_attempts(memory.attempts())
     result = evaluate(data, repeats=repeats, top=top, test_fraction=test_fraction, seed=seed)
     model = train_on_all(data, seed=seed, metadata={"memory": str(file), "seed": seed})

@@ -2,20 +2,15 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import click
 
 from ega.cli.base import echo_json
 
 
 def _open(file: str):  # noqa: ANN202 - EpisodicMemory, imported lazily
-    from ega.errors import InputError
     from ega.memory import EpisodicMemory
 
-    if not Path(file).is_file():
-        raise InputError(file, "file", "does not exist")
-    return EpisodicMemory(file)
+    return EpisodicMemory(file, read_only=True)
 
 
 @click.group()

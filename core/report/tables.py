@@ -75,7 +75,7 @@ def load_runs(paths: Iterable[str | Path]) -> list[Run]:
 
     runs: list[Run] = []
     for path in memory_files(paths):
-        with EpisodicMemory(path) as memory:
+        with EpisodicMemory(path, read_only=True) as memory:
             db = memory.db
             for info in memory.runs():
                 runs.append(_load_run(db, str(path), info))

@@ -129,6 +129,36 @@ def test_resume_without_an_unfinished_run_is_an_error(tmp_path):
         Exploration(config(tmp_path, attempts=1), resume=True).run()
 
 
+def test_resume_refuses_a_scene_file_whose_objects_changed(tmp_path, monkeypatch):
+    from ega.errors import EgaError
+    from ega.execution import executor as ex
+
+    scene = tmp_path / "scene.toml"
+    objects = [("box_small", 0.42, 0.0), ("block", 0.38, -0.12), ("can", 0.38, 0.12)]
+    scene.write_text("".join(f'[[object]]\nlibrary = "{n}"\nposition = [{x}, {y}, 0.0]\n'
+                             for n, x, y in objects))
+    real = ex.GraspExecutor.execute
+
+    def stop_after_one(self, *a, **k):  # the process dies after its first attempt
+        result = real(self, *a, **k)
+        monkeypatch.setattr(ex.GraspExecutor, "execute", interrupted)
+        return result
+
+    def interrupted(self, *a, **k):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(ex.GraspExecutor, "execute", stop_after_one)
+    with pytest.raises(KeyboardInterrupt):
+        Exploration(config(tmp_path, scene=str(scene))).run()
+    monkeypatch.setattr(ex.GraspExecutor, "execute", real)
+    scene.write_text(scene.read_text().replace('"can"', '"cup"'))
+    with pytest.raises(EgaError, match="began in another world"):
+        Exploration(config(tmp_path, scene=str(scene)), resume=True).run()
+    with EpisodicMemory(tmp_path / "m.db", read_only=True) as memory:
+        [run] = memory.runs()
+        assert not run.finished and run.attempts == 1  # nothing mixed in
+
+
 def test_a_diverging_attempt_does_not_end_the_run(tmp_path, monkeypatch):
     from ega.execution import executor as ex
     from ega.execution.motion import Diverged

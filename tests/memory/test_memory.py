@@ -18,6 +18,7 @@ from ega.errors import InputError
 from ega.features import grasp_features
 from ega.hypotheses import generate
 from ega.memory import EpisodicMemory
+from ega.params import EgaParams
 from ega.synthetic import box_top
 
 RUN = dict(embodiment="bot", backend="oracle", ranker="verticality", scene="default", seed=3,
@@ -26,7 +27,7 @@ RUN = dict(embodiment="bot", backend="oracle", ranker="verticality", scene="defa
 
 def stored_capture(memory: EpisodicMemory, run: int) -> tuple[int, list[int]]:
     prims = box_top()
-    grasps = generate(prims).oppositions
+    grasps = generate(prims, ega_params=EgaParams(parents="middle")).oppositions  # 12 EGAs
     feats = grasp_features(grasps, prims.camera_position, [0, 0, -1])
     return memory.add_capture(
         run, camera={"position": prims.camera_position}, counts={"primitives": len(prims)},
@@ -58,7 +59,7 @@ def test_round_trip_and_stats(tmp_path):
 
 def test_features_are_the_papers(tmp_path):
     prims = box_top(height=0.1, camera=(0.0, 0.0, 1.0))
-    grasps = generate(prims).oppositions
+    grasps = generate(prims, ega_params=EgaParams(parents="middle")).oppositions  # centred
     f = grasp_features(grasps, prims.camera_position, [0, 0, -1])
     ega1 = grasps.ega == 1
     np.testing.assert_allclose(f[ega1, 0], 0.1)            # F1 height of P_TCP

@@ -1,0 +1,122 @@
+"""Memories are never mixed or damaged: one writer at a time, read-only readers that write
+nothing, foreign files refused unchanged, ``--resume`` only on an existing memory."""
+
+from __future__ import annotations
+
+import hashlib
+import sqlite3
+import subprocess
+import sys
+
+import pytest
+from click.testing import CliRunner
+
+from ega.cli import cli
+from ega.errors import InputError
+from ega.memory import EpisodicMemory
+
+RUN = dict(embodiment="bot", backend="oracle", ranker="verticality", scene="default", seed=3,
+           attempt_budget=10, config={"attempts": 10}, versions={"ega": "test"})
+
+
+def digest(path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def foreign_db(path):
+    db = sqlite3.connect(path)
+    db.execute("CREATE TABLE invoices (id INTEGER PRIMARY KEY, total REAL)")
+    db.execute("INSERT INTO invoices (total) VALUES (12.5)")
+    db.commit()
+    db.close()
+    return path
+
+
+@pytest.mark.parametrize("args", [["memory", "stats"], ["report"], ["learn"],
+                                  ["memory", "export", "--csv", "OUT"]])
+def test_read_commands_refuse_a_foreign_database_and_leave_it_as_it_was(tmp_path, args):
+    path = foreign_db(tmp_path / "app.db")
+    before = digest(path)
+    argv = [a if a != "OUT" else str(tmp_path / "csv") for a in args]
+    argv = argv[:2] + [str(path)] + argv[2:] if args[0] == "memory" else argv + [str(path)]
+    result = CliRunner().invoke(cli, argv)
+    assert result.exit_code != 0 and "is not an ega memory" in result.output + result.stderr
+    assert digest(path) == before
+    assert not (tmp_path / "app.db-wal").exists()
+    db = sqlite3.connect(path)
+    assert db.execute("PRAGMA user_version").fetchone()[0] == 0
+    assert db.execute("PRAGMA journal_mode").fetchone()[0] == "delete"
+    db.close()
+
+
+def test_writing_refuses_a_foreign_database_too(tmp_path):
+    path = foreign_db(tmp_path / "app.db")
+    before = digest(path)
+    with pytest.raises(InputError, match="app.db: file: is not an ega memory .*invoices"):
+        EpisodicMemory(path)
+    assert digest(path) == before
+
+
+def test_an_empty_file_is_not_a_memory_to_read(tmp_path):
+    path = tmp_path / "empty.db"
+    path.write_bytes(b"")
+    with pytest.raises(InputError, match="empty.db: file: is not an ega memory"):
+        EpisodicMemory(path, read_only=True)
+    assert path.stat().st_size == 0
+
+
+def test_a_newer_schema_is_refused_and_not_switched_to_wal(tmp_path):
+    path = tmp_path / "new.db"
+    db = sqlite3.connect(path)
+    db.execute("CREATE TABLE runs (id INTEGER)")
+    db.execute("PRAGMA user_version=99")
+    db.commit()
+    db.close()
+    for read_only in (True, False):
+        with pytest.raises(InputError, match="new.db: user_version: schema 99"):
+            EpisodicMemory(path, read_only=read_only)
+    db = sqlite3.connect(path)
+    assert db.execute("PRAGMA journal_mode").fetchone()[0] == "delete"
+    db.close()
+
+
+def test_a_reader_reads_what_a_writer_wrote_without_writing(tmp_path):
+    path = tmp_path / "m.db"
+    with EpisodicMemory(path) as memory:
+        run = memory.start_run(**RUN)
+        memory.finish_run(run)
+    before = digest(path)
+    with EpisodicMemory(path, read_only=True) as memory:
+        assert [r.id for r in memory.runs()] == [run]
+        with pytest.raises(sqlite3.OperationalError, match="readonly"):
+            memory.start_run(**RUN)
+    assert digest(path) == before
+
+
+def test_a_second_writer_is_refused_while_the_first_holds_the_memory(tmp_path):
+    path = tmp_path / "m.db"
+    with EpisodicMemory(path):
+        # another process (a second `ega run --resume` on the same file)
+        code = ("import sys; from ega.memory import EpisodicMemory; from ega.errors import "
+                "InputError\ntry:\n    EpisodicMemory(sys.argv[1])\nexcept InputError as e:\n"
+                "    print(e); sys.exit(3)")
+        other = subprocess.run([sys.executable, "-c", code, str(path)], capture_output=True,
+                               text=True)
+        assert other.returncode == 3 and "another ega process is writing to it" in other.stdout
+        with pytest.raises(InputError, match="m.db: lock: another ega process"):
+            EpisodicMemory(path)  # also in the same process
+        with EpisodicMemory(path, read_only=True) as reader:  # readers are welcome
+            assert reader.runs() == []
+    with EpisodicMemory(path):  # released on close
+        pass
+
+
+def test_resume_needs_an_existing_memory(tmp_path):
+    path = tmp_path / "missing.db"
+    with pytest.raises(InputError, match="missing.db: file: does not exist"):
+        EpisodicMemory(path, create=False)
+    assert not path.exists()
+    result = CliRunner().invoke(cli, ["run", "--embodiment", "rx60_parallel", "--backend",
+                                      "oracle", "--memory", str(path), "--resume"])
+    assert result.exit_code != 0 and "does not exist" in result.output + result.stderr
+    assert not path.exists()
