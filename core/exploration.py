@@ -25,6 +25,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ega.collision import FLOOR, SurfaceBox
+from ega.errors import EgaError
 from ega.filters import FilterParams, GraspFilter, in_box
 from ega.geometry.oppositions import Oppositions
 from ega.grasp_sources import make_grasp_source
@@ -32,7 +33,7 @@ from ega.occupancy import OccupancyParams, Support, build_occupancy, region_of
 from ega.params import EgaParams
 from ega.planning import PlannerOptions
 from ega.primitives import PrimitiveSet
-from ega.rankers import rank
+from ega.rankers import checked_scores, rank
 from ega.sim_embodiment import kinematics_at
 from ega.specs import RankingContext
 from ega.timing import StageTimer
@@ -317,7 +318,12 @@ class Exploration:
                 with timer.stage("ranking"):
                     context = RankingContext(capture.calibration.left.position,
                                              capture.calibration.left.optical_axis, rng)
-                    scores = np.asarray(ranker.score(grasps, context), dtype=float)
+                    try:
+                        scores = checked_scores(cfg.ranker, ranker.score(grasps, context),
+                                                len(grasps))
+                    except EgaError:  # the run cannot go on: close it, keep what it did
+                        memory.finish_run(run_id)
+                        raise
                     order = rank(scores)
                     grasps, scores = grasps.take(order), scores[order]
                 with timer.stage("filtering"):
@@ -387,8 +393,6 @@ class Exploration:
     def _start(self, memory: Any, world: Any, embodiment: Any
                ) -> tuple[int, list[tuple[int, NDArray]]]:
         """A new run, or the last unfinished one of this config with its world state."""
-        from ega.errors import EgaError
-
         cfg = self.config
         if self.resume:
             runs = [r for r in memory.runs() if not r.finished]

@@ -96,7 +96,8 @@ class PluginManager:
         where = f"entry point {ep.name!r} ({ep.value}) of {dist}"
         try:
             plugin = ep.load()
-        except Exception as exc:  # a third party's import error must not break ega
+        except (Exception, SystemExit) as exc:  # a third party's import error (or its
+            # sys.exit at import) must not break ega
             self._broken(info, f"{where} failed to import: {_one_line(exc)}")
             return
         self.add_plugin(plugin, ep.name, info)
@@ -140,11 +141,15 @@ class PluginManager:
         """Call one register hook plugin by plugin, so each entry knows its provider and a
         plugin that raises is marked broken without losing the others' entries."""
         caller = getattr(self.pm.hook, hook_name)
-        for impl in caller.get_hookimpls():  # registration order
+        impls = caller.get_hookimpls()  # registration order, the built-in plugins first: a
+        # third party that registers a built-in's name is the one refused, not the built-in
+        impls = sorted(impls, key=lambda i: not self.plugins.get(
+            i.plugin_name, PluginInfo("", "", "", "", builtin=False)).builtin)
+        for impl in impls:
             registry.provider = impl.plugin_name
             try:
                 impl.function(**{a: registry for a in impl.argnames})
-            except Exception as exc:
+            except (Exception, SystemExit) as exc:
                 registry.remove_provider(impl.plugin_name)
                 info = self.plugins.get(impl.plugin_name) or PluginInfo(
                     impl.plugin_name, impl.plugin_name, "<in-process>", "", builtin=False

@@ -48,6 +48,22 @@ decided by that noise. 1e-6 of the score is far below anything a ranker means (f
 of 0.08° from vertical) and well above the solver noise (~1e-7)."""
 
 
+def checked_scores(ranker: str, raw: object, n: int) -> NDArray[np.float64]:
+    """The (n,) float scores a ranker returned for n grasps, or a one-line error naming it
+    (a ranker is a plugin: its contract is checked where it is called)."""
+    from ega.errors import EgaError
+
+    try:
+        scores = np.asarray(raw, dtype=float)
+    except (TypeError, ValueError):
+        raise EgaError(f"ranker {ranker!r} returned scores that are not numbers "
+                       f"({type(raw).__name__})") from None
+    if scores.shape != (n,) or not np.all(np.isfinite(scores)):
+        raise EgaError(f"ranker {ranker!r} returned {scores.shape} scores for {n} grasps, or "
+                       "non-finite ones; expected one finite number per grasp")
+    return scores
+
+
 def rank(scores: NDArray) -> NDArray[np.int64]:
     """Indices that sort ``scores`` best first; ties (scores equal at the resolution
     :data:`SCORE_RESOLUTION`) keep their input order; NaN scores come last."""

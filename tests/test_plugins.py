@@ -132,6 +132,44 @@ def test_duplicate_name_names_both_providers(site):
     assert error and f"'{first}'" in error and f"'{second}'" in error and "twin" in error
 
 
+def test_a_plugin_cannot_take_over_a_builtin_name(site):
+    # whatever order the distributions are found in, the built-in keeps its name
+    make_distribution(site, "ega-impostor", {"impostor": EMBODIMENT_PLUGIN.format(
+        name="rx60_parallel")})
+    for manager in (loaded(), _impostor_first(site)):
+        assert manager.embodiments.provider_of("rx60_parallel") != "impostor"
+        assert not manager.plugins[manager.embodiments.provider_of("rx60_parallel")].broken
+        error = manager.plugins["impostor"].error
+        assert error and "rx60_parallel" in error and "'impostor'" in error
+
+
+def _impostor_first(site) -> PluginManager:
+    import importlib.metadata as md
+
+    manager = PluginManager()
+    ep = md.EntryPoint("impostor", "impostor_plugin", "ega")
+    manager._load_one(ep, "ega-impostor", "1.0", builtin=False)  # found before the built-ins
+    manager.load_entry_points(builtin_only=True)
+    return manager
+
+
+def test_a_plugin_that_exits_at_import_or_in_a_hook_is_broken_not_fatal(site):
+    make_distribution(site, "ega-exiter", {"exiter": "import sys\nsys.exit(3)\n"})
+    make_distribution(site, "ega-raiser", {"raiser": """
+        import sys
+        from ega import hookimpl
+
+        @hookimpl
+        def ega_register_rankers(register):
+            sys.exit(4)
+    """})
+    manager = loaded()
+    assert "SystemExit: 3" in manager.plugins["exiter"].error
+    assert "verticality" in manager.rankers  # and the built-ins still register
+    assert "SystemExit: 4" in manager.plugins["raiser"].error
+    forget_modules(["exiter"])
+
+
 def test_registry_duplicate_is_an_error_naming_both():
     registry = Registry("embodiment", EmbodimentSpec)
     registry.provider = "plugin-a"

@@ -31,13 +31,12 @@ def hypotheses(
     """Print the grasp hypotheses of primitives FILE (ega.primitives/1), best first."""
     import numpy as np
 
-    from ega.errors import EgaError
     from ega.hypotheses import generate
     from ega.io.hypotheses_file import hypotheses_to_dict
     from ega.io.primitives_file import read_primitives
     from ega.params import EgaParams
     from ega.plugins import get_plugin_manager, make_ranker
-    from ega.rankers import rank
+    from ega.rankers import checked_scores, rank
     from ega.specs import RankingContext
     from ega.timing import StageTimer
 
@@ -68,14 +67,8 @@ def hypotheses(
         with timer.stage("realise"):
             grasps = hand.realise(grasps)
     with timer.stage("rank"):
-        scores = np.asarray(
-            ranker_impl.score(grasps, RankingContext(prims.camera_position,
-                                                     rng=np.random.default_rng(seed))),
-            dtype=float,
-        )
-        if scores.shape != (len(grasps),) or not np.all(np.isfinite(scores)):
-            raise EgaError(f"ranker {ranker!r} returned {scores.shape} scores for {len(grasps)} "
-                           "grasps, or non-finite ones")
+        scores = checked_scores(ranker, ranker_impl.score(grasps, RankingContext(
+            prims.camera_position, rng=np.random.default_rng(seed))), len(grasps))
         order = rank(scores)
     grasps, scores = grasps.take(order), scores[order]
     counts = {**result.counts, "hypotheses": len(grasps)}

@@ -159,6 +159,34 @@ def test_resume_refuses_a_scene_file_whose_objects_changed(tmp_path, monkeypatch
         assert not run.finished and run.attempts == 1  # nothing mixed in
 
 
+def test_a_ranker_that_breaks_its_contract_ends_the_run_in_one_line(tmp_path):
+    from ega import hookimpl
+    from ega.errors import EgaError
+    from ega.plugins import get_plugin_manager
+    from ega.specs import RankerSpec
+
+    class OneScore:
+        def score(self, grasps, context):
+            return [1.0]  # one score, whatever the number of grasps
+
+    class Plugin:
+        @hookimpl
+        def ega_register_rankers(self, register):
+            register.add(RankerSpec("one-score", "one score for all", lambda arg: OneScore()))
+
+    manager = get_plugin_manager()
+    manager.add_plugin(Plugin(), "one-score-plugin")
+    manager.__dict__.pop("rankers", None)
+    try:
+        with pytest.raises(EgaError, match=r"ranker 'one-score' returned \(1,\) scores for \d+"):
+            Exploration(config(tmp_path, ranker="one-score", attempts=1)).run()
+    finally:
+        manager.remove_plugin("one-score-plugin")
+    with EpisodicMemory(tmp_path / "m.db", read_only=True) as memory:
+        [run] = memory.runs()
+        assert run.finished and run.attempts == 0  # closed, not left to resume
+
+
 def test_a_diverging_attempt_does_not_end_the_run(tmp_path, monkeypatch):
     from ega.execution import executor as ex
     from ega.execution.motion import Diverged
