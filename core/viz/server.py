@@ -1,9 +1,10 @@
 """``python -m ega.viz.server``: meshcat's ZMQ/WebSocket bridge, bound to 127.0.0.1 only.
 
 meshcat 0.3.2's own server binds its web port on every interface (tornado's ``app.listen(port)``
-without an address) and outlives its parent. This one listens on 127.0.0.1 (web and ZMQ) and
-exits by itself when its parent process goes away (polled every 0.5 s), besides the parent's own
-clean-up (:class:`ega.viz.live.LiveServer`).
+without an address) and outlives its parent. This one listens on 127.0.0.1 (web and ZMQ),
+answers only requests whose Host header is ``127.0.0.1`` or ``localhost`` (any other name — a
+DNS-rebinding page — gets 404) and exits by itself when its parent process goes away (polled
+every 0.5 s), besides the parent's own clean-up (:class:`ega.viz.live.LiveServer`).
 
 Prints ``zmq_url=…`` and ``web_url=…`` on stdout, one line each, once it is listening.
 """
@@ -16,6 +17,9 @@ import sys
 from typing import Any
 
 HOST = "127.0.0.1"
+ALLOWED_HOSTS = r"(127\.0\.0\.1|localhost)"
+"""Host headers the web server answers (a regex on the host without its port): a page of
+another site that rebinds its DNS name to 127.0.0.1 sends its own name and gets 404."""
 
 
 def make_bridge(web_port: int | None = None, zmq_port: int | None = None) -> Any:
@@ -25,7 +29,13 @@ def make_bridge(web_port: int | None = None, zmq_port: int | None = None) -> Any
 
     class LocalBridge(ZMQWebSocketBridge):  # type: ignore[misc]
         def make_app(self) -> Any:
+            from tornado.routing import HostMatches, Rule
+            from tornado.web import _ApplicationRouter
+
             app = super().make_app()
+            # only requests addressed to this machine by name reach the viewer (DNS rebinding)
+            app.default_router = _ApplicationRouter(
+                app, [Rule(HostMatches(ALLOWED_HOSTS), app.wildcard_router)])
             listen = app.listen
 
             def listen_local(port: int, **kwargs: Any) -> Any:

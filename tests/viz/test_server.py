@@ -80,6 +80,24 @@ def test_web_and_zmq_ports_are_bound_to_localhost_only() -> None:
     assert listening(web) == set()
 
 
+def test_only_requests_addressed_to_localhost_are_answered() -> None:
+    import http.client
+
+    def status(port: int, host: str) -> int:
+        conn = http.client.HTTPConnection("127.0.0.1", port, timeout=10)
+        conn.request("GET", "/static/", headers={"Host": host})
+        code = conn.getresponse().status
+        conn.close()
+        return code
+
+    with LiveServer() as server:
+        web = port_of(server.web_url)
+        assert status(web, f"127.0.0.1:{web}") == 200
+        assert status(web, f"localhost:{web}") == 200
+        for rebound in (f"evil.example:{web}", "attacker.test", f"127.0.0.1.evil.example:{web}"):
+            assert status(web, rebound) == 404, rebound
+
+
 def test_stop_is_idempotent_and_refuses_more_commands() -> None:
     server = LiveServer()
     server.stop()
