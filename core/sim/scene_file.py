@@ -42,24 +42,53 @@ class _Reader:
         where = f"{self.entry}.{key}" if key and self.entry else (key or self.entry)
         raise InputError(self.source, where, problem)
 
-    def number(self, key: str, default: float | None = None, positive: bool = False) -> float:
+    def number(self, key: str, default: float | None = None, positive: bool = False,
+               within: tuple[float, float, str] | None = None) -> float:
+        """A finite number (> 0 when ``positive``; in [lo, hi] when ``within`` = (lo, hi,
+        unit): a physically sensible range, so that a typo cannot build a 1e30 kg object)."""
         v = self.table.get(key, default)
-        ok = isinstance(v, int | float) and not isinstance(v, bool) and np.isfinite(v)
+        ok = isinstance(v, int | float) and not isinstance(v, bool) and _finite(v)
         if not ok or (positive and v <= 0):
             self.fail(key, "expected a positive number" if positive else "expected a number")
+        if within is not None and not within[0] <= v <= within[1]:  # type: ignore[operator]
+            self.fail(key, f"expected a number in [{within[0]:g}, {within[1]:g}] {within[2]}, "
+                           f"got {v:g}")
         return float(v)  # type: ignore[arg-type]
 
     def vector(self, key: str, n: tuple[int, ...], default: Any = None,
-               unit: bool = False) -> tuple[float, ...]:
+               unit: bool = False, within: tuple[float, float, str] | None = None
+               ) -> tuple[float, ...]:
         v = self.table.get(key, default)
         ok = isinstance(v, list | tuple) and len(v) in n and all(
-            isinstance(a, int | float) and not isinstance(a, bool) and np.isfinite(a) for a in v)
+            isinstance(a, int | float) and not isinstance(a, bool) and _finite(a) for a in v)
         if ok and unit:
             ok = all(0.0 <= a <= 1.0 for a in v)
         if not ok:
             what = " or ".join(str(k) for k in n)
             self.fail(key, f"expected a list of {what} numbers" + (" in [0, 1]" if unit else ""))
+        if within is not None and not all(within[0] <= a <= within[1] for a in v):
+            self.fail(key, f"expected numbers in [{within[0]:g}, {within[1]:g}] {within[2]}, "
+                           f"got {list(v)}")
         return tuple(float(a) for a in v)
+
+
+def _finite(x: float) -> bool:
+    try:
+        return bool(np.isfinite(float(x)))
+    except OverflowError:  # an integer too large for a float
+        return False
+
+
+MASS = (0.005, 50.0, "kg")
+"""Object masses a scene may give: a paper clip to a heavy box (the library's heaviest: 15 kg)."""
+FRICTION = (0.01, 5.0, "")
+SCALE = (1e-4, 100.0, "")
+PLACE = (-10.0, 10.0, "m")
+HEIGHT = (0.0, 2.0, "m")
+TABLE_SIZE = (0.05, 10.0, "m")
+FOCAL = (50.0, 20000.0, "px")
+BASELINE = (0.005, 2.0, "m")
+RIG = (-20.0, 20.0, "m")
 
 
 def parse_scene_file(path: str | Path, seed: int | None = None) -> Scene:
@@ -95,8 +124,8 @@ def _object(source: str, base: Path, i: int, entry: Any) -> Placement:
     t = r.table
     if ("library" in t) == ("mesh" in t):
         r.fail("", "expected exactly one of 'library' or 'mesh'")
-    mass = r.number("mass", positive=True) if "mass" in t else None
-    friction = r.number("friction", positive=True) if "friction" in t else None
+    mass = r.number("mass", positive=True, within=MASS) if "mass" in t else None
+    friction = r.number("friction", positive=True, within=FRICTION) if "friction" in t else None
     color = r.vector("color", (3,), unit=True) if "color" in t else None
     if "library" in t:
         if "scale" in t:
@@ -115,15 +144,16 @@ def _object(source: str, base: Path, i: int, entry: Any) -> Placement:
     else:
         if not isinstance(t["mesh"], str):
             r.fail("mesh", "expected a path (string)")
-        obj = mesh_object(base / t["mesh"], scale=r.number("scale", 1.0, positive=True),
+        obj = mesh_object(base / t["mesh"], scale=r.number("scale", 1.0, positive=True,
+                                                           within=SCALE),
                           mass=mass or 0.1, friction=friction or 0.8,
                           color=color or (0.5, 0.5, 0.5), name=t.get("name"), source=source,
                           entry=r.entry)
-    pos = r.vector("position", (2, 3))
+    pos = r.vector("position", (2, 3), within=PLACE)
     if len(pos) == 2:
         pos = (*pos, 0.0)
-    if pos[2] < 0:
-        r.fail("position", "expected z >= 0 (height above the surface)")
+    if not HEIGHT[0] <= pos[2] <= HEIGHT[1]:
+        r.fail("position", "expected z in [0, 2] m (height above the surface)")
     rpy = r.vector("rpy", (3,), (0.0, 0.0, 0.0))
     return Placement(obj, pos, rpy, r.entry)  # type: ignore[arg-type]
 
@@ -148,8 +178,8 @@ def _random(source: str, base: Path, table: Any, workspace: Workspace,
             if not found:
                 r.fail("from", f"{item!r} is no library name and matches no file")
             candidates += [Path(f) for f in found]
-    mass = r.number("mass", 0.1, positive=True)
-    scale = r.number("scale", 1.0, positive=True)
+    mass = r.number("mass", 0.1, positive=True, within=MASS)
+    scale = r.number("scale", 1.0, positive=True, within=SCALE)
     palette = library.PALETTE
     objects = []
     for _ in range(count):
@@ -170,9 +200,11 @@ def _random(source: str, base: Path, table: Any, workspace: Workspace,
 def _table(source: str, t: Any) -> TableConfig:
     r = _Reader(source, "table", t, TABLE_KEYS)
     d = TableConfig()
-    return TableConfig(center=r.vector("center", (2,), d.center),  # type: ignore[arg-type]
-                       size=r.vector("size", (2,), d.size),  # type: ignore[arg-type]
-                       height=r.number("height", d.height, positive=True),
+    return TableConfig(center=r.vector("center", (2,), d.center,  # type: ignore[arg-type]
+                                       within=PLACE),
+                       size=r.vector("size", (2,), d.size,  # type: ignore[arg-type]
+                                     within=TABLE_SIZE),
+                       height=r.number("height", d.height, positive=True, within=HEIGHT),
                        color=r.vector("color", (3,), d.color, unit=True))  # type: ignore
 
 
@@ -183,12 +215,14 @@ def _camera(source: str, t: Any) -> RigConfig:
         v = t.get(key, getattr(d, key))
         if not isinstance(v, int) or isinstance(v, bool) or not 16 <= v <= 4096:
             r.fail(key, "expected an integer number of pixels in [16, 4096]")
-    cfg = RigConfig(position=r.vector("position", (3,), d.position),  # type: ignore[arg-type]
-                    look_at=r.vector("look_at", (3,), d.look_at),  # type: ignore[arg-type]
+    cfg = RigConfig(position=r.vector("position", (3,), d.position,  # type: ignore[arg-type]
+                                      within=RIG),
+                    look_at=r.vector("look_at", (3,), d.look_at,  # type: ignore[arg-type]
+                                     within=RIG),
                     up=r.vector("up", (3,), d.up),  # type: ignore[arg-type]
                     width=t.get("width", d.width), height=t.get("height", d.height),
-                    focal=r.number("focal", d.focal, positive=True),
-                    baseline=r.number("baseline", d.baseline, positive=True))
+                    focal=r.number("focal", d.focal, positive=True, within=FOCAL),
+                    baseline=r.number("baseline", d.baseline, positive=True, within=BASELINE))
     try:
         cfg.camera_poses()
     except ValueError as exc:

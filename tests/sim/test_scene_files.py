@@ -115,6 +115,20 @@ BAD = [
     ("[camera]\nlook_at = [1.15, 0.0, 0.75]\n", "camera.up: camera position and look_at"),
     ("[workspace]\nx = [0.6, 0.4]\n", "workspace.x: expected"),
     ("seed = [\n", "toml: "),
+    # physically senseless values are refused, not simulated (#14: a 1e30 kg object fell to
+    # z = -78 m; an object at 1e6 m was placed)
+    ('[[object]]\nlibrary = "cup"\nposition = [0.5, 0]\nmass = 1e30\n',
+     "object[0].mass: expected a number in [0.005, 50] kg, got 1e+30"),
+    ('[[object]]\nlibrary = "cup"\nposition = [0.5, 0]\nmass = 1e-9\n',
+     "object[0].mass: expected a number in [0.005, 50] kg"),
+    ('[[object]]\nlibrary = "cup"\nposition = [1e6, 0]\n',
+     r"object\[0\]\.position: expected numbers in \[-10, 10\] m"),
+    ('[[object]]\nlibrary = "cup"\nposition = [0.5, 0, 5]\n',
+     "object[0].position: expected z in [0, 2] m"),
+    ('[[object]]\nlibrary = "cup"\nposition = [0.5, 0]\nmass = ' + "9" * 400 + "\n",
+     "object[0].mass: expected a positive number"),
+    ("[table]\nsize = [0, 0]\n", r"table\.size: expected numbers in \[0.05, 10\] m"),
+    ("[camera]\nfocal = 1e-9\n", "camera.focal: expected a number in [50, 20000] px"),
 ]
 
 
