@@ -28,6 +28,10 @@ from ega.errors import InputError
 
 F64 = NDArray[np.float64]
 DISTORTION_SIZES = (0, 4, 5, 8, 12, 14)
+FOCAL_RANGE = (10.0, 100_000.0)
+"""Focal lengths a camera matrix may hold [px] (a 1e-9 px focal length is a typo)."""
+MAX_DISTORTION = 1000.0
+"""Largest |coefficient| accepted (wide-angle rational models reach tens; 1e10 is a typo)."""
 
 
 class _Storage:
@@ -63,8 +67,11 @@ class _Storage:
                 value = None
         elif node.isReal() or node.isInt():
             value = np.array([[node.real()]])
-        else:
-            value = node.mat()
+        elif node.isMap():
+            try:
+                value = node.mat()
+            except Exception:  # noqa: BLE001 - cv2.error: a map that is no opencv-matrix
+                value = None
         if value is None:
             raise InputError(self.path, name, f"expected {what} (an OpenCV matrix), got a "
                                               "node that is not a matrix")
@@ -91,6 +98,10 @@ def _camera_matrix(src: _Storage, names: Sequence[str]) -> F64:
     if not (K[0, 0] > 0 and K[1, 1] > 0 and np.allclose(K[2], [0, 0, 1]) and abs(K[1, 0]) < 1e-9):
         raise InputError(src.path, name, f"expected {what} with fx, fy > 0, got "
                                          f"{np.round(K, 6).tolist()}")
+    lo, hi = FOCAL_RANGE
+    if not (lo <= K[0, 0] <= hi and lo <= K[1, 1] <= hi):
+        raise InputError(src.path, name, f"expected focal lengths fx, fy in [{lo:g}, {hi:g}] "
+                                         f"px, got {K[0, 0]:g}, {K[1, 1]:g}")
     return K
 
 
@@ -102,6 +113,9 @@ def _distortion(src: _Storage, name: str) -> F64:
     if D.size not in DISTORTION_SIZES:
         raise InputError(src.path, name, "expected 4, 5, 8, 12 or 14 distortion coefficients, "
                                          f"got {D.size}")
+    if np.abs(D).max(initial=0.0) > MAX_DISTORTION:
+        raise InputError(src.path, name, f"expected distortion coefficients within "
+                                         f"±{MAX_DISTORTION:g}, got {np.abs(D).max():g}")
     return D if D.size else np.zeros(5)
 
 

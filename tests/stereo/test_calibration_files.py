@@ -92,6 +92,14 @@ BAD_CASES = {
     "image size": (lambda n: n.update(image_width=-5), "image_width: expected positive"),
     "world pose": (lambda n: n.update(T_world_left=np.ones((4, 4))),
                    "T_world_left: expected a 4x4 rigid pose"),
+    # #14: a matrix given as a string was a cv2 traceback; a 1e-9 px focal length and a 1e10
+    # distortion coefficient were accepted and gave 0 primitives with exit 0
+    "matrix as string": (lambda n: n.update(K1="a string"),
+                         "K1: expected a 3x3 camera matrix"),
+    "tiny focal": (lambda n: n.update(K1=np.diag([1e-9, 1e-9, 1.0])),
+                   "K1: expected focal lengths fx, fy in [10, 100000] px, got 1e-09"),
+    "huge distortion": (lambda n: n.update(D2=np.array([[1e10, 0, 0, 0, 0]])),
+                        "D2: expected distortion coefficients within ±1000, got 1e+10"),
 }
 
 
