@@ -42,11 +42,23 @@ class EgaGroup(click.Group):
                 formatter.write_dl(rows)
 
     def invoke(self, ctx: click.Context) -> Any:
+        import errno
+        import sqlite3
+
         try:
             return super().invoke(ctx)
         except EgaError as exc:
             click.echo(f"ega: error: {exc}", err=True)
             ctx.exit(exc.exit_code)
+        except (sqlite3.OperationalError, OSError) as exc:  # a full disk, not a bug: one line
+            full = (isinstance(exc, OSError) and exc.errno in (errno.ENOSPC, errno.EDQUOT)) or \
+                "disk is full" in str(exc) or "disk I/O error" in str(exc)
+            if not full:
+                raise
+            click.echo(f"ega: error: the disk is full ({exc}); what was already recorded is "
+                       "kept (each capture and attempt is one transaction): free space and "
+                       "continue with --resume", err=True)
+            ctx.exit(1)
 
 
 def echo_json(data: Any) -> None:

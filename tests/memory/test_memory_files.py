@@ -120,3 +120,26 @@ def test_resume_needs_an_existing_memory(tmp_path):
                                       "oracle", "--memory", str(path), "--resume"])
     assert result.exit_code != 0 and "does not exist" in result.output + result.stderr
     assert not path.exists()
+
+
+def test_a_full_disk_is_one_line_and_keeps_what_was_recorded(tmp_path, monkeypatch):
+    real = EpisodicMemory.__init__
+
+    def small_disk(self, path, **kw):  # SQLite's own "database or disk is full"
+        real(self, path, **kw)
+        if not self.read_only:
+            self.db.execute("PRAGMA max_page_count=60")  # 240 KB: a capture does not fit
+
+    monkeypatch.setattr(EpisodicMemory, "__init__", small_disk)
+    path = tmp_path / "m.db"
+    result = CliRunner().invoke(cli, ["run", "--embodiment", "rx60_parallel", "--backend",
+                                      "oracle", "--attempts", "2", "--memory", str(path)])
+    assert result.exit_code == 1, (result.output, result.exception)
+    assert result.exception is None or isinstance(result.exception, SystemExit), \
+        repr(result.exception)
+    lines = [line for line in result.stderr.splitlines() if line.startswith("ega: error")]
+    assert len(lines) == 1 and "the disk is full" in lines[0] and "--resume" in lines[0]
+    monkeypatch.undo()
+    with EpisodicMemory(path, read_only=True) as memory:
+        [run] = memory.runs()  # the run's start was recorded and is intact
+        assert not run.finished and run.attempts == 0
