@@ -6,6 +6,7 @@ first use, so listing plugins never imports a heavy model.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
@@ -41,6 +42,29 @@ class GraspCapabilities:
     grasp_depth: float
     approach_distance: float
     symmetric: bool = True
+
+    def __post_init__(self) -> None:
+        from ega.errors import RegistrationError
+
+        def fail(name: str, expected: str, got: object) -> None:
+            raise RegistrationError(f"GraspCapabilities.{name}: expected {expected}, got "
+                                    f"{got!r}")
+
+        types = self.ega_types
+        if not isinstance(types, (set, frozenset)) or not types or \
+                not all(isinstance(t, int) and 1 <= t <= 4 for t in types):
+            fail("ega_types", "a non-empty set of EGA types 1-4", types)
+        for name, lo, hi in (("max_aperture", 1e-3, 1.0), ("pinch_aperture", 0.0, 1.0),
+                             ("grasp_depth", 0.0, 0.5), ("approach_distance", 0.0, 1.0)):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or \
+                    not (math.isfinite(v) and lo <= v <= hi):
+                fail(name, f"a length in [{lo:g}, {hi:g}] m", v)
+        if self.pinch_aperture > self.max_aperture:
+            fail("pinch_aperture", f"at most max_aperture ({self.max_aperture:g} m)",
+                 self.pinch_aperture)
+        if not isinstance(self.symmetric, bool):
+            fail("symmetric", "True or False", self.symmetric)
 
     def as_metadata(self) -> dict[str, Any]:
         """Plain values for an :class:`EmbodimentSpec`'s ``metadata`` (listing without building

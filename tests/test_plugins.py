@@ -170,6 +170,35 @@ def test_a_plugin_that_exits_at_import_or_in_a_hook_is_broken_not_fatal(site):
     forget_modules(["exiter"])
 
 
+def test_an_embodiment_with_odd_capabilities_is_broken_in_one_line(site):
+    odd = EMBODIMENT_PLUGIN.format(name="oddbot").replace(
+        "frozenset({1, 3}), 0.05, 0.02", "frozenset({1, 7}), 0.05, 0.02")
+    assert "{1, 7}" in odd
+    make_distribution(site, "ega-oddbot", {"oddbot": odd})
+    manager = loaded()
+    error = manager.plugins["oddbot"].error
+    assert error and "\n" not in error
+    assert "GraspCapabilities.ega_types: expected a non-empty set of EGA types 1-4" in error
+    assert "oddbot" not in manager.embodiments and "rx60_parallel" in manager.embodiments
+    forget_modules(["oddbot"])
+
+
+def test_capabilities_are_checked_where_they_are_made():
+    from ega.errors import RegistrationError
+    from ega.specs import GraspCapabilities
+
+    good = dict(ega_types=frozenset({1, 2}), max_aperture=0.07, pinch_aperture=0.03,
+                grasp_depth=0.02, approach_distance=0.1)
+    GraspCapabilities(**good)
+    for key, bad, message in (("max_aperture", float("nan"), "max_aperture: expected a length"),
+                              ("grasp_depth", -0.01, "grasp_depth: expected a length"),
+                              ("pinch_aperture", 0.09, "at most max_aperture"),
+                              ("ega_types", frozenset(), "non-empty set"),
+                              ("approach_distance", "10 cm", "approach_distance")):
+        with pytest.raises(RegistrationError, match=message):
+            GraspCapabilities(**{**good, key: bad})
+
+
 def test_registry_duplicate_is_an_error_naming_both():
     registry = Registry("embodiment", EmbodimentSpec)
     registry.provider = "plugin-a"

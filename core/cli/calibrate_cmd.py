@@ -45,8 +45,8 @@ def calibrate(left_glob: str, right_glob: str, board: str, square: float, out: s
     from ega.io.stereo_calibration import write_stereo_calibration
 
     cols, rows = _board(board)
-    if not (math.isfinite(square) and square > 0):
-        raise click.BadParameter(f"expected a positive length in metres, got {square}",
+    if not (math.isfinite(square) and 1e-4 <= square <= 1.0):
+        raise click.BadParameter(f"expected a chessboard square of 0.0001 to 1 m, got {square}",
                                  param_hint="--square")
     left, right = _files(left_glob, "--left"), _files(right_glob, "--right")
     result = calibrate_stereo(left, right, (cols, rows), square)
