@@ -219,9 +219,17 @@ class GraspExecutor:
         if r.embodiment.capabilities.symmetric and \
                 float(here[:3, 0] @ goal[:3, 0]) < 0:  # X and −X are the same grasp
             goal[:3, :2] *= -1.0
-        path = self._over_the_top(r.q, here, goal)
-        if path is None:
-            path = cartesian_path(self.kin, r.q, goal, self.config.motion)
+        legs = self._over_the_top(r.q, here, goal)
+        if legs is not None:
+            self._move("carry", legs[0], res, monitor="held")
+            try:
+                self._move("lower", legs[1], res, monitor="held")
+            except _Collision:  # it touched what already lies in the drop zone: put down
+                r.command_arm(r.q)
+                res.reason += ("; " if res.reason else "") + \
+                    "set down on what already lies in the drop zone"
+            return
+        path = cartesian_path(self.kin, r.q, goal, self.config.motion)
         if path is None:
             ik = self.kin.ik(goal, seed=r.q)
             if not ik.success:
@@ -231,9 +239,12 @@ class GraspExecutor:
         self._move("carry", path, res, monitor="held")
 
     def _over_the_top(self, q: NDArray[np.float64], here: NDArray[np.float64],
-                      goal: NDArray[np.float64]) -> NDArray[np.float64] | None:
-        """Joint waypoints up (keeping the orientation), across at the crossing height
-        (turning to the drop orientation), and down to ``goal``; None if a leg has no IK."""
+                      goal: NDArray[np.float64]
+                      ) -> tuple[NDArray[np.float64], NDArray[np.float64]] | None:
+        """Joint waypoints up (keeping the orientation) and across at the crossing height
+        (turning to the drop orientation), then down to ``goal`` (the second array, a phase of
+        its own: touching the heap in the drop zone there is setting down, not a collision);
+        None if a leg has no IK."""
         rise = self.config.carry_rise
         if rise <= 0:
             return None
@@ -245,8 +256,8 @@ class GraspExecutor:
             leg = cartesian_path(self.kin, legs[-1][-1], target, self.config.motion)
             if leg is None:
                 return None
-            legs.append(leg[1:])
-        return np.vstack(legs)
+            legs.append(leg if target is goal else leg[1:])
+        return np.vstack(legs[:3]), legs[3]
 
     def _release_and_home(self, res: AttemptResult, truth: TruthTracker, tcp_retreat: float,
                           released_key: str | None = None) -> None:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 
@@ -31,7 +32,7 @@ def test_box_is_grasped_carried_and_dropped_within_speed_limits(rx60, world_with
     assert gt.lift_height > 0.08 and gt.moved_objects == ["box_small"]
     assert abs(res.apertures["closed"] - g.width) < 0.003
     assert list(res.timings) == ["to_approach", "approach", "close", "lift", "hold", "carry",
-                                 "release", "home"]
+                                 "lower", "release", "home"]
     assert res.speed_ratio <= ex.config.motion.speed_fraction * 1.15
     assert np.abs(robot.q - rx60.home).max() < 0.02
     json.dumps(res.to_dict(), allow_nan=False)
@@ -44,12 +45,46 @@ def test_the_carry_crosses_above_the_drop_pose(rx60, world_with):
     start = top_grasp(world.objects[0], rx60.capabilities).tcp.copy()
     start[2, 3] += ex.config.lift_height  # where a lifted box is
     q0 = ex.kin.ik(start, seed=rx60.home).q
-    path = ex._over_the_top(q0, ex.kin.fk(q0), goal)
+    across, down = ex._over_the_top(q0, ex.kin.fk(q0), goal)
+    path = np.vstack([across, down[1:]])
+    np.testing.assert_allclose(down[0], across[-1])  # the lowering starts where it crossed
     z = np.array([ex.kin.fk(q)[2, 3] for q in path])
     top = goal[2, 3] + ex.config.carry_rise
     assert z.max() >= top - 1e-3 and z[0] < top - 0.05  # up from the lift, over at the top
+    assert abs(ex.kin.fk(across[-1])[2, 3] - top) < 1e-3  # lowered from the top to the goal
     np.testing.assert_allclose(ex.kin.fk(path[-1])[:3, 3], goal[:3, 3], atol=1e-3)
     assert np.all(np.abs(np.diff(path, axis=0)).max(axis=1) <= ex.config.motion.max_joint_jump)
+
+
+def test_setting_down_on_the_heap_in_the_drop_zone_is_not_a_collision(rx60):
+    from ega.execution.robot import robot_world
+    from ega.sim import library
+    from ega.sim.scene import Placement, Scene
+
+    # a box already lies where the drop pose lowers the next one: it lands on it
+    drop = rx60.simulation().drop_tcp[:3, 3]
+
+    def scene(dx: float) -> Scene:
+        return Scene("heap", 0, (
+            Placement(library.get("box_small"), (0.45, 0.0, 0.0), (0.0, 0.0, 0.0)),
+            Placement(library.get("box_large"), (drop[0] + dx, drop[1], 0.0), (0, 0, 0))))
+
+    world, robot = robot_world(rx60, scene(0.0), use_rig=False)
+    shift = world.objects[0].pose()[0, 3] - 0.45  # the scene is moved into the placement region
+    world.close()
+    world, robot = robot_world(rx60, scene(-shift), use_rig=False)
+    assert abs(world.objects[1].pose()[0, 3] - drop[0]) < 0.01
+    lower = robot.interface.drop_tcp.copy()
+    lower[2, 3] = 0.11  # the held box's bottom reaches the large box's top (10 cm)
+    robot.interface = dataclasses.replace(robot.interface, drop_tcp=lower)
+    try:
+        g = top_grasp(world.objects[0], rx60.capabilities)
+        res = GraspExecutor(robot).execute(g.tcp, g.aperture)
+        assert res.label is Outcome.SUCCESSFUL, res.reason
+        assert "set down on what already lies in the drop zone" in res.reason
+        assert res.ground_truth.in_drop_zone and "lower" in res.timings
+    finally:
+        world.close()
 
 
 def test_inside_out_grasp_opens_in_a_cup(rx60, world_with):
