@@ -83,7 +83,8 @@ class CollisionWorld:
             local = like.kept_cells
         elif len(pts):
             local = pts @ base_inv[:3, :3].T + base_inv[:3, 3]
-            local = local[~_on_robot(kinematics, geom, self.data, q_ref, local, cube)]
+            local = local[~_on_robot(kinematics, geom, self.data, q_ref, local, cube,
+                                     robot_ids)]
         else:
             local = pts
         self.kept_cells = local
@@ -189,9 +190,10 @@ class CollisionWorld:
 
 
 def _on_robot(kinematics: Kinematics, geom: pin.GeometryModel, data: pin.Data, q: NDArray,
-              cells: NDArray, cube: float, margin: float = 0.01) -> NDArray[np.bool_]:
-    """(N,) cells (base frame) within ``margin`` [m] of the robot at ``q``: the camera saw the
-    robot's own links there."""
+              cells: NDArray, cube: float, robot_ids: Sequence[int],
+              margin: float = 0.01) -> NDArray[np.bool_]:
+    """(N,) cells (base frame) within ``margin`` [m] of the robot's geoms ``robot_ids`` at
+    ``q``: the camera saw the robot's own links there (not the surfaces, also in ``geom``)."""
     if not len(cells):
         return np.zeros(0, dtype=bool)
     from scipy.spatial import cKDTree
@@ -205,7 +207,7 @@ def _on_robot(kinematics: Kinematics, geom: pin.GeometryModel, data: pin.Data, q
     request.security_margin = margin
     result = coal.CollisionResult()
     hits = []
-    for g in range(geom.ngeoms):
+    for g in robot_ids:
         M = gdata.oMg[g]
         result.clear()
         if coal.collide(geom.geometryObjects[g].geometry,

@@ -77,6 +77,20 @@ def test_primitive_cubes_block_the_tool(robot, kin_at):
     assert again.tool_in_collision(q) and not again.tool_in_collision(robot.home)
 
 
+def test_cells_just_above_a_surface_are_not_taken_for_the_robot(robot, kin_at):
+    # the floor is a geometry of the collision model too; only the robot's own links at home
+    # remove cells (a box's bottom centimetre was dropped from the planning world)
+    kin = kin_at(0.03)
+    low = [0.45, 0.0, 0.005]
+    world = CollisionWorld(kin, [FLOOR], points=[low], cube=0.005, reference=robot.home)
+    assert len(world.kept_cells) == 1
+    T = kin.fk(robot.home)
+    in_hand = T[:3, 3] - 0.06 * T[:3, 2]  # inside the gripper body, behind the TCP, at home
+    world = CollisionWorld(kin, [FLOOR], points=[low, in_hand], cube=0.005,
+                           reference=robot.home)
+    assert len(world.kept_cells) == 1
+
+
 def test_planner_finds_a_valid_path_around_a_wall(robot, kin_at):
     kin = kin_at(0.03)
     wall = np.array([[0.45, y, z] for y in np.linspace(-0.3, 0.3, 30)
