@@ -133,10 +133,11 @@ def test_ega_view_takes_its_server_down_on_ctrl_c_and_sigterm(tmp_path: Path, si
     proc, server_pid, url = start_view(tmp_path)
     assert listening(port_of(url)) == {"0100007F"}
     proc.send_signal(sig)
-    proc.wait(15)
+    # read both pipes while waiting: a child blocked on a full stderr pipe never exits
+    out, err = proc.communicate(timeout=30)
     assert gone(server_pid), f"server {server_pid} survived {sig.name} of ega view"
     if sig == signal.SIGINT:
-        assert proc.returncode == 0 and "stopped" in proc.stdout.read()
+        assert proc.returncode == 0 and "stopped" in out, err[-2000:]
     else:
         assert proc.returncode == -signal.SIGTERM
 
