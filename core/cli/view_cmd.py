@@ -52,8 +52,8 @@ def view(spec: str, embodiment: str | None, backend: str, html_out: Path | None,
         click.echo(f"wrote {html_out} ({size:.1f} MB in {1e3 * (time.perf_counter() - t0):.0f} ms)")
         return
     url = viewer.serve(web_port=port)
-    click.echo(f"meshcat viewer: {url}  (Ctrl-C to stop)")
-    try:
+    try:  # from before the URL is shown: a Ctrl-C right after it still closes the viewer
+        click.echo(f"meshcat viewer: {url}  (Ctrl-C to stop)")
         while viewer.server.alive():
             time.sleep(0.5)
         click.echo("ega: error: the meshcat server stopped", err=True)
