@@ -73,7 +73,7 @@ def vectors(
         if (
             not isinstance(value, list)
             or len(value) != width
-            or not all(_finite(x) for x in value)
+            or not all(finite_number(x) for x in value)
         ):
             raise InputError(
                 source, f"{where}[{k}].{key}",
@@ -85,12 +85,12 @@ def vectors(
 
 def number(source: str, value: Any, field: str) -> float:
     """A finite number, or an InputError naming ``field``."""
-    if not _finite(value):
+    if not finite_number(value):
         raise InputError(source, field, f"expected a finite number, got {_short(value)}")
     return float(value)
 
 
-def _finite(x: Any) -> bool:
+def finite_number(x: Any) -> bool:
     """A JSON number (not a bool) that is a finite float (a 400-digit integer is not)."""
     if not isinstance(x, (int, float)) or isinstance(x, bool):
         return False

@@ -11,6 +11,7 @@ from typing import Any
 import numpy as np
 
 from ega.errors import InputError
+from ega.io.jsonio import finite_number
 from ega.sim import library
 from ega.sim.meshes import mesh_object
 from ega.sim.objects import ObjectDef
@@ -47,7 +48,7 @@ class _Reader:
         """A finite number (> 0 when ``positive``; in [lo, hi] when ``within`` = (lo, hi,
         unit): a physically sensible range, so that a typo cannot build a 1e30 kg object)."""
         v = self.table.get(key, default)
-        ok = isinstance(v, int | float) and not isinstance(v, bool) and _finite(v)
+        ok = isinstance(v, int | float) and finite_number(v)
         if not ok or (positive and v <= 0):
             self.fail(key, "expected a positive number" if positive else "expected a number")
         if within is not None and not within[0] <= v <= within[1]:  # type: ignore[operator]
@@ -60,7 +61,7 @@ class _Reader:
                ) -> tuple[float, ...]:
         v = self.table.get(key, default)
         ok = isinstance(v, list | tuple) and len(v) in n and all(
-            isinstance(a, int | float) and not isinstance(a, bool) and _finite(a) for a in v)
+            finite_number(a) for a in v)
         if ok and unit:
             ok = all(0.0 <= a <= 1.0 for a in v)
         if not ok:
@@ -70,13 +71,6 @@ class _Reader:
             self.fail(key, f"expected numbers in [{within[0]:g}, {within[1]:g}] {within[2]}, "
                            f"got {list(v)}")
         return tuple(float(a) for a in v)
-
-
-def _finite(x: float) -> bool:
-    try:
-        return bool(np.isfinite(float(x)))
-    except OverflowError:  # an integer too large for a float
-        return False
 
 
 MASS = (0.005, 50.0, "kg")
