@@ -185,11 +185,16 @@ def hand_spec(robot: object, hand_body: str, arm_joints: Sequence[str],
     out = mujoco.MjSpec()
     out.modelname = "free_hand"
     out.compiler.autolimits = True
+    # the hand keeps the angle unit its own MJCF was written in (MuJoCo's default is degrees);
+    # the chain's hinge ranges are given in that unit (they were once read as ±6° instead of ±2π)
+    out.compiler.degree = bool(spec.compiler.degree)
+    to_unit = math.degrees(1.0) if out.compiler.degree else 1.0
     parent = out.worldbody
     for k, name in enumerate(VIRTUAL_JOINTS):
         slide = k < PRISMATIC
         parent = parent.add_body(name=name, mass=LINK_MASS, inertia=[1e-5] * 3, gravcomp=1.0)
-        parent.add_joint(name=name, axis=list(VIRTUAL_AXES[k]), range=limits[k].tolist(),
+        joint_range = limits[k] if slide else limits[k] * to_unit
+        parent.add_joint(name=name, axis=list(VIRTUAL_AXES[k]), range=joint_range.tolist(),
                          armature=SLIDE_ARMATURE if slide else HINGE_ARMATURE,
                          type=mujoco.mjtJoint.mjJNT_SLIDE if slide
                          else mujoco.mjtJoint.mjJNT_HINGE)

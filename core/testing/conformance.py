@@ -108,6 +108,21 @@ def test_tcp_frame_of_pinocchio_equals_mujoco(ega_embodiment, ega_empty_world):
         world.reset()
 
 
+def test_arm_joint_ranges_of_mujoco_equal_pinocchio(ega_embodiment, ega_empty_world):
+    """The planner and the simulator agree on how far each arm joint goes (a hinge range
+    written in radians but read as degrees leaves the simulated arm at ±6°)."""
+    world, robot = ega_empty_world
+    m, kin = world.model, ega_embodiment.kinematics
+    for k, name in enumerate(robot.interface.arm_joints):
+        jid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, robot.interface.prefix + name)
+        if not m.jnt_limited[jid]:
+            continue
+        lo, hi = m.jnt_range[jid]
+        assert lo <= kin.lower[k] + 1e-6 and hi >= kin.upper[k] - 1e-6, (
+            f"arm joint {name!r}: MuJoCo range [{lo:.4g}, {hi:.4g}] is narrower than the "
+            f"URDF's [{kin.lower[k]:.4g}, {kin.upper[k]:.4g}] (degrees vs radians?)")
+
+
 def test_ik_round_trip(ega_embodiment):
     kin = ega_embodiment.kinematics
     rng = np.random.default_rng(11)

@@ -59,6 +59,19 @@ def test_kinematics_at_an_aperture_opens_the_jaws_and_keeps_the_tcp(hand):
     np.testing.assert_allclose(kin.fk(hand.home), hand.kinematics.fk(hand.home), atol=1e-12)
 
 
+def test_the_chain_turns_as_far_as_its_limits_in_the_simulator(hand, empty_world):
+    C.test_arm_joint_ranges_of_mujoco_equal_pinocchio(hand, empty_world)
+    world, robot = empty_world
+    target = hand.home + np.array([0.0, 0.0, -0.1, 2.0, 0.4, -0.6])  # yaw 115°, tilted
+    try:
+        robot.command_arm(target)
+        world.step(int(round(1.0 / world.model.opt.timestep)))
+        np.testing.assert_allclose(robot.q, target, atol=2e-3)
+        np.testing.assert_allclose(robot.tcp_pose(), hand.kinematics.fk(target), atol=2e-3)
+    finally:
+        world.reset()
+
+
 def test_ik_round_trip_and_self_collision_free_home(hand):
     C.test_urdf_loads_in_pinocchio_with_collision_geometry(hand)
     C.test_ik_round_trip(hand)
