@@ -16,7 +16,7 @@ Also registers the ranker ``proposed``: keep the grasp source's own order.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
@@ -24,14 +24,15 @@ from numpy.typing import NDArray
 
 from ega.geometry.oppositions import Oppositions
 from ega.hookspecs import hookimpl
-from ega.params import EgaParams
+from ega.params import EgaParams, RelationParams
 from ega.primitives import PrimitiveSet
 from ega.registry import Registry
 from ega.specs import Capture, RankerSpec, RankingContext
 
 GRASP_SOURCES: dict[str, str] = {
-    "ega": "EGA 1–4 from co-planar, co-coloured contour pairs (ega:middle = the paper's "
-           "parent primitives, the middle of each contour)",
+    "ega": "EGA 1–4 from co-planar, co-coloured contour pairs (options after ':', comma "
+           "separated: middle = the paper's parents, the middle of each contour; rgb = the "
+           "paper's colour distance; e.g. ega:middle,rgb)",
     "antipodal": "antipodal point pairs on a point cloud (non-EGA baseline; "
                  "antipodal:left = depth image)",
 }
@@ -72,12 +73,13 @@ class EgaSource:
     embodiment: Any
     ega_params: EgaParams
     name: str = "ega"
+    relation_params: RelationParams = field(default_factory=RelationParams)
 
     def propose(self, capture: Capture, primitives: PrimitiveSet) -> Proposal:
         """EGA 1–4 of the primitives' similar contour pairs, realised for the hand."""
         from ega.hypotheses import generate
 
-        hyps = generate(primitives, ega_params=self.ega_params)
+        hyps = generate(primitives, self.relation_params, ega_params=self.ega_params)
         return Proposal(self.embodiment.realise(hyps.oppositions), hyps.counts, hyps.relations)
 
 
@@ -106,20 +108,29 @@ class AntipodalSource:
 
 def make_grasp_source(value: str, embodiment: Any, ega_params: EgaParams,
                       seed: int = 0) -> GraspSource:
-    """The grasp source a config value names: ``ega``, ``ega:middle`` (or ``ega:facing``, the
-    default; :attr:`ega.params.EgaParams.parents`), ``antipodal`` or ``antipodal:left``."""
+    """The grasp source a config value names: ``ega`` with optional comma-separated options
+    after ``:`` — the parents (``facing``, the default, or ``middle``;
+    :attr:`ega.params.EgaParams.parents`) and the colour model (``shading``, the default, or
+    ``rgb``; :attr:`ega.params.RelationParams.colour_model`), e.g. ``ega:middle,rgb`` — or
+    ``antipodal``, ``antipodal:left``."""
     from ega.errors import EgaError, UnknownNameError
 
     name, _, argument = value.partition(":")
     if name == "ega":
-        if argument:
-            from ega.params import PARENT_CHOICES
+        from ega.geometry.relations import COLOUR_MODELS
+        from ega.params import PARENT_CHOICES
 
-            if argument not in PARENT_CHOICES:
-                raise EgaError(f"grasp source 'ega' takes {' or '.join(map(repr, PARENT_CHOICES))}"
-                               f", got {argument!r}")
-            ega_params = replace(ega_params, parents=argument)
-        return EgaSource(embodiment, ega_params, name=value)
+        relation_params = RelationParams()
+        for option in filter(None, argument.split(",")):
+            if option in PARENT_CHOICES:
+                ega_params = replace(ega_params, parents=option)
+            elif option in COLOUR_MODELS:
+                relation_params = replace(relation_params, colour_model=option)
+            else:
+                valid = ", ".join(map(repr, [*PARENT_CHOICES, *COLOUR_MODELS]))
+                raise EgaError(f"grasp source 'ega' takes options {valid} (comma separated), "
+                               f"got {option!r}")
+        return EgaSource(embodiment, ega_params, name=value, relation_params=relation_params)
     if name == "antipodal":
         from ega.antipodal import AntipodalParams
 

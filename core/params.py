@@ -21,6 +21,10 @@ class RelationParams:
     the pair (a pair whose σ_β is that large carries no plane information)."""
     cocolour_min: float = 0.85
     """Primitives are co-colour when coc = 1 − d_c ≥ this (d_c the RGB distance / √3)."""
+    colour_model: str = "shading"
+    """How d_c compares colours: ``shading`` (shading-invariant, so the lit and the shaded side
+    of one curved object are co-colour) or ``rgb`` (the paper's;
+    :data:`ega.geometry.relations.COLOUR_MODELS`)."""
     contour_pass_fraction: float = 0.7
     """Contours are co-planar (co-colour) when at least this fraction of their associations is."""
     min_associations: int = 3

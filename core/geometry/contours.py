@@ -133,7 +133,7 @@ def contour_relations(prims: PrimitiveSet, params: RelationParams) -> ContourRel
     is_coplanar, ok = coplanar(prims, a, b, params.coplanarity_max_angle,
                                params.coplanarity_sigma_factor,
                                params.coplanarity_max_angle_uncertain)
-    cocolour = ok & (coc(prims, a, b) >= params.cocolour_min)
+    cocolour = ok & (coc(prims, a, b, params.colour_model) >= params.cocolour_min)
     key = np.minimum(ca, cb) * n_contours + np.maximum(ca, cb)
     size = max(n_contours * n_contours, 1)
     n_assoc = np.bincount(key, weights=ok, minlength=size)

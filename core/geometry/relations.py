@@ -15,9 +15,43 @@ from ega.primitives import PrimitiveSet
 SQRT3 = float(np.sqrt(3.0))
 
 
-def colour_distance(a: NDArray, b: NDArray) -> NDArray[np.float64]:
-    """d_c: Euclidean RGB distance divided by √3, in [0, 1] for colours in [0, 1]."""
-    return np.linalg.norm(np.asarray(a) - np.asarray(b), axis=-1) / SQRT3
+COLOUR_MODELS = {
+    "rgb": "the paper's: Euclidean RGB distance / √3",
+    "shading": "shading-invariant: chromaticity distance (brightness ratio up to "
+               "MAX_SHADING), RGB for dark colours",
+}
+"""How :func:`colour_distance` compares two colours (``RelationParams.colour_model``)."""
+MAX_SHADING = 4.0
+"""``shading``: two colours whose brightness (R + G + B) differs by more than this factor are
+not alike (a lit and a shaded side of one surface differ by less)."""
+DARK = 0.15
+"""``shading``: below this brightness (R + G + B) the chromaticity is noise; RGB is used."""
+CHROMA_SCALE = 2.0 / float(np.sqrt(2.0))
+"""``shading``: chromaticity distance (at most √2 between pure primaries) times this, clipped
+to [0, 1], so that a given d_c means about as different a hue as in ``rgb``."""
+
+
+def colour_distance(a: NDArray, b: NDArray, model: str = "rgb") -> NDArray[np.float64]:
+    """d_c in [0, 1] for colours in [0, 1] (see :data:`COLOUR_MODELS`).
+
+    ``rgb``: Euclidean RGB distance divided by √3 (DESIGN §5.1). ``shading``: the distance
+    between the chromaticities c / (R + G + B), so the lit and the shaded side of one
+    curved surface (the same hue, a different brightness) are alike; brightness ratios beyond
+    :data:`MAX_SHADING` give 1, colours darker than :data:`DARK` fall back to ``rgb``.
+    """
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    rgb = np.linalg.norm(a - b, axis=-1) / SQRT3
+    if model == "rgb":
+        return rgb
+    if model != "shading":
+        raise ValueError(f"colour model {model!r}: expected one of {sorted(COLOUR_MODELS)}")
+    sa, sb = a.sum(axis=-1), b.sum(axis=-1)
+    lo, hi = np.minimum(sa, sb), np.maximum(sa, sb)
+    dark = lo < DARK
+    safe_a, safe_b = np.maximum(sa, 1e-9)[..., None], np.maximum(sb, 1e-9)[..., None]
+    chroma = np.minimum(CHROMA_SCALE * np.linalg.norm(a / safe_a - b / safe_b, axis=-1), 1.0)
+    out = np.where(dark, rgb, chroma)
+    return np.where(~dark & (hi > MAX_SHADING * lo), 1.0, out)
 
 
 def cop(
@@ -113,6 +147,9 @@ def facing_colours(prims: PrimitiveSet, i: NDArray, j: NDArray) -> NDArray[np.fl
     return np.where(left[:, None], prims.color_left[i], prims.color_right[i])
 
 
-def coc(prims: PrimitiveSet, i: NDArray, j: NDArray) -> NDArray[np.float64]:
-    """coc(π_i, π_j) = 1 − d_c(c_i, c_j), c_k the colour of the side of π_k facing the other."""
-    return 1.0 - colour_distance(facing_colours(prims, i, j), facing_colours(prims, j, i))
+def coc(prims: PrimitiveSet, i: NDArray, j: NDArray, model: str = "rgb"
+        ) -> NDArray[np.float64]:
+    """coc(π_i, π_j) = 1 − d_c(c_i, c_j), c_k the colour of the side of π_k facing the other
+    (d_c by :func:`colour_distance` in ``model``)."""
+    return 1.0 - colour_distance(facing_colours(prims, i, j), facing_colours(prims, j, i),
+                                 model)

@@ -107,8 +107,13 @@ def test_ega_source_takes_the_parent_choice():
     source = make_grasp_source("ega:middle", None, EgaParams())
     assert source.ega_params.parents == "middle" and source.name == "ega:middle"
     assert make_grasp_source("ega", None, EgaParams()).ega_params.parents == "facing"
-    with pytest.raises(EgaError, match="takes 'facing' or 'middle', got 'edge'"):
+    with pytest.raises(EgaError, match="takes options 'facing', 'middle', 'rgb', 'shading'.*"
+                                       "got 'edge'"):
         make_grasp_source("ega:edge", None, EgaParams())
+    paper = make_grasp_source("ega:middle,rgb", None, EgaParams())
+    assert paper.ega_params.parents == "middle"
+    assert paper.relation_params.colour_model == "rgb"
+    assert make_grasp_source("ega", None, EgaParams()).relation_params.colour_model == "shading"
 
 
 def test_proposed_ranker_keeps_the_order():

@@ -170,6 +170,43 @@ def test_same_colours_facing_each_other_are_similar():
     assert hyps.relations.associations[hyps.relations.similar][0] >= 3
 
 
+ORANGE_LIT, ORANGE_SHADED = (0.9, 0.47, 0.09), (0.45, 0.24, 0.045)
+
+
+def test_the_lit_and_the_shaded_side_of_one_curved_object_are_alike_only_with_shading():
+    # a lying bar's two silhouettes: the same orange, one side in light, one in shade
+    prims = two_edges((0, 0, 0.1), (0.06, 0, 0.1), (0, 0.03, 0.1), (0.06, 0.03, 0.1),
+                      inside=ORANGE_LIT, inside_b=ORANGE_SHADED)
+    paper = generate(prims, relation_params=RelationParams(colour_model="rgb"))
+    shading = generate(prims)  # the default
+    assert paper.counts["similar_pairs"] == 0
+    assert shading.counts["similar_pairs"] == 1 and len(by_type(shading, 1)) > 0
+
+
+@pytest.mark.parametrize(("a", "b", "alike"), [
+    (ORANGE_LIT, ORANGE_SHADED, True),     # same hue, half the light
+    (RED, BLUE, False), (GREY, ORANGE_LIT, False),
+    ((0.29, 0.30, 0.55), GREY, False),     # a blue-grey is not a grey
+    ((0.8, 0.8, 0.8), (0.1, 0.1, 0.1), False),  # white vs black: too different in brightness
+    ((0.02, 0.03, 0.02), (0.04, 0.02, 0.03), True),  # both dark: RGB decides
+])
+def test_shading_colour_distance(a, b, alike):
+    from ega.geometry.relations import colour_distance
+
+    d = float(colour_distance(np.array(a), np.array(b), "shading"))
+    assert 0.0 <= d <= 1.0
+    assert (d <= 1 - RelationParams().cocolour_min) is alike, d
+    assert colour_distance(np.array(a), np.array(b), "rgb") == pytest.approx(
+        np.linalg.norm(np.subtract(a, b)) / np.sqrt(3))  # the paper's
+
+
+def test_unknown_colour_model_is_refused():
+    from ega.geometry.relations import colour_distance
+
+    with pytest.raises(ValueError, match="rgb"):
+        colour_distance(np.zeros(3), np.ones(3), "hsv")
+
+
 @pytest.mark.parametrize("camera", [(0.0, 0.0, 1.0), (0.0, 0.0, -1.0), (0.5, 0.2, 0.3)])
 def test_chosen_normal_faces_the_camera(camera):
     prims = two_edges((0, 0, 0.1), (0.06, 0, 0.1), (0, 0.04, 0.1), (0.06, 0.04, 0.1),
