@@ -24,7 +24,7 @@ from numpy.typing import NDArray
 
 from ega.geometry.oppositions import Oppositions
 from ega.hookspecs import hookimpl
-from ega.params import EgaParams, RelationParams
+from ega.params import ENCOMPASS_TILTS, EgaParams, RelationParams
 from ega.primitives import PrimitiveSet
 from ega.registry import Registry
 from ega.specs import Capture, RankerSpec, RankingContext
@@ -32,11 +32,16 @@ from ega.specs import Capture, RankerSpec, RankingContext
 GRASP_SOURCES: dict[str, str] = {
     "ega": "EGA 1–4 from co-planar, co-coloured contour pairs (options after ':', comma "
            "separated: middle = the paper's parents, the middle of each contour; rgb = the "
-           "paper's colour distance; e.g. ega:middle,rgb)",
+           "paper's colour distance; upright = EGA 1 only along −n_p; the paper's: "
+           "ega:middle,rgb,upright)",
     "antipodal": "antipodal point pairs on a point cloud (non-EGA baseline; "
                  "antipodal:left = depth image)",
 }
 """Name → one-line summary."""
+
+
+TILT_CHOICES: dict[str, tuple[float, ...]] = {"tilted": ENCOMPASS_TILTS, "upright": ()}
+"""``ega`` options for :attr:`ega.params.EgaParams.encompass_tilts`."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -110,9 +115,10 @@ def make_grasp_source(value: str, embodiment: Any, ega_params: EgaParams,
                       seed: int = 0) -> GraspSource:
     """The grasp source a config value names: ``ega`` with optional comma-separated options
     after ``:`` — the parents (``facing``, the default, or ``middle``;
-    :attr:`ega.params.EgaParams.parents`) and the colour model (``shading``, the default, or
-    ``rgb``; :attr:`ega.params.RelationParams.colour_model`), e.g. ``ega:middle,rgb`` — or
-    ``antipodal``, ``antipodal:left``."""
+    :attr:`ega.params.EgaParams.parents`), the colour model (``shading``, the default, or
+    ``rgb``; :attr:`ega.params.RelationParams.colour_model`) and the EGA 1 approaches
+    (``tilted``, the default, or ``upright``; :attr:`ega.params.EgaParams.encompass_tilts`),
+    e.g. ``ega:middle,rgb,upright`` (the paper's) — or ``antipodal``, ``antipodal:left``."""
     from ega.errors import EgaError, UnknownNameError
 
     name, _, argument = value.partition(":")
@@ -126,8 +132,10 @@ def make_grasp_source(value: str, embodiment: Any, ega_params: EgaParams,
                 ega_params = replace(ega_params, parents=option)
             elif option in COLOUR_MODELS:
                 relation_params = replace(relation_params, colour_model=option)
+            elif option in TILT_CHOICES:
+                ega_params = replace(ega_params, encompass_tilts=TILT_CHOICES[option])
             else:
-                valid = ", ".join(map(repr, [*PARENT_CHOICES, *COLOUR_MODELS]))
+                valid = ", ".join(map(repr, [*PARENT_CHOICES, *COLOUR_MODELS, *TILT_CHOICES]))
                 raise EgaError(f"grasp source 'ega' takes options {valid} (comma separated), "
                                f"got {option!r}")
         return EgaSource(embodiment, ega_params, name=value, relation_params=relation_params)

@@ -44,6 +44,10 @@ class RelationParams:
         return math.cos(self.coplanarity_max_angle)
 
 
+ENCOMPASS_TILTS = (math.radians(20.0), -math.radians(20.0))
+"""The default :attr:`EgaParams.encompass_tilts` [rad]."""
+
+
 @dataclass(frozen=True)
 class EgaParams:
     """Parameters of the four elementary grasping actions (paper §4.1, DESIGN §5.3)."""
@@ -58,6 +62,11 @@ class EgaParams:
     """C of constraint (3): EGA 1 and 2 need |Θ_i·D| < C and |Θ_j·D| < C."""
     ega_types: frozenset[int] = frozenset({1, 2, 3, 4})
     """Which EGA types to generate."""
+    encompass_tilts: tuple[float, ...] = ENCOMPASS_TILTS
+    """Extra EGA 1 per opposition with the approach tilted by each of these angles about X_TCP
+    (the closing axis) [rad]: the pads still face the two edges, the hand leans along them,
+    away from a neighbour at one end. Empty (grasp source option ``upright``): the paper's,
+    Z_TCP = −n_p only."""
     parents: str = "facing"
     """Which primitive of each contour of a similar pair is its parent: ``facing`` — the
     facing pair in the middle of the stretch where the two contours face each other (they

@@ -34,11 +34,11 @@ VARIANTS: dict[str, tuple[str, str, str]] = {
     "ega+verticality": ("ega", "verticality", "surfaces"),
     "ega+random": ("ega", "random", "surfaces"),
     "antipodal": ("antipodal", "proposed", "surfaces"),
-    "paper": ("ega:middle,rgb", "verticality", "edges"),
+    "paper": ("ega:middle,rgb,upright", "verticality", "edges"),
 }
 """Variant name → (grasp source, ranker, planning world). ``paper`` is the paper's method as
-published: EGAs of the contours' middle primitives, co-colour by RGB distance, ranked by
-verticality, in a planning world of the reconstructed edges only.
+published: EGAs of the contours' middle primitives, co-colour by RGB distance, EGA 1 only
+along −n_p, ranked by verticality, in a planning world of the reconstructed edges only.
 ``--compare`` runs them all."""
 ROUND_SEED_STRIDE = 1000
 

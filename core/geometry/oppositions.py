@@ -152,6 +152,10 @@ def elementary_grasps(
         out.append(
             _build(planes, fits, planes.point, D, y_12, z_down, d, CLOSE, 1, ij, pair_contours)
         )
+        for tilt in params.encompass_tilts:  # the approach leaned about X = D
+            z = np.cos(tilt) * z_down + np.sin(tilt) * y_12
+            out.append(_build(planes, fits, planes.point, D, np.cross(z, D), z, d, CLOSE, 1, ij,
+                              pair_contours))
     if 2 in params.ega_types:
         fits = opposite & (d_p <= params.max_aperture)
         out.append(

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -33,7 +35,7 @@ def by_type(hyps, ega):
     return o.take(o.ega == ega)
 
 
-PAPER = EgaParams(parents="middle")
+PAPER = EgaParams(parents="middle", encompass_tilts=())  # the paper's construction
 
 
 def test_box_top_from_above_gives_vertical_ega1_across_the_parents():
@@ -54,6 +56,24 @@ def test_box_top_from_above_gives_vertical_ega1_across_the_parents():
         d_p = np.linalg.norm(Xj - Xi)
         assert d_p < ega1.aperture[k] <= EgaParams().max_aperture
         assert ega1.sense[k] == CLOSE
+
+
+def test_tilted_ega1_lean_about_the_closing_axis_and_keep_the_pads_on_the_edges():
+    prims = box_top(size=(0.05, 0.05), height=0.1)
+    tilt = np.radians(20.0)
+    upright = by_type(generate(prims, ega_params=PAPER), 1)
+    leaned = by_type(generate(prims, ega_params=replace(PAPER, encompass_tilts=(tilt, -tilt))),
+                     1)
+    assert len(leaned) == 3 * len(upright)
+    for T in leaned.tcp:
+        np.testing.assert_allclose(T[:3, :3].T @ T[:3, :3], np.eye(3), atol=1e-9)
+        assert np.linalg.det(T[:3, :3]) == pytest.approx(1.0)
+        same = [k for k in range(len(upright))
+                if np.allclose(upright.tcp[k][:3, 0], T[:3, 0], atol=1e-9)]
+        assert len(same) == 1  # the same closing axis and centre as one upright EGA 1
+        np.testing.assert_allclose(T[:3, 3], upright.tcp[same[0]][:3, 3], atol=1e-12)
+        angle = np.arccos(np.clip(-T[2, 2], -1, 1))
+        assert angle == pytest.approx(0.0, abs=1e-9) or angle == pytest.approx(tilt)
 
 
 def test_box_top_gives_ega3_and_ega4_on_each_parent():
@@ -95,7 +115,7 @@ def test_pair_breaking_constraint_3_gives_no_ega1_or_ega2():
 
 def test_constraint_3_threshold_is_the_parameter_c():
     prims = two_edges((0, 0, 0.1), (0.06, 0, 0.1), (0.02, 0.04, 0.1), (0.10, 0.04, 0.1))
-    hyps = generate(prims, ega_params=EgaParams(orthogonality_max=0.65, parents="middle"))
+    hyps = generate(prims, ega_params=replace(PAPER, orthogonality_max=0.65))
     assert {1, 2} <= set(hyps.oppositions.ega.tolist())
 
 
@@ -112,7 +132,7 @@ def test_facing_parents_sit_in_the_middle_of_the_overlap():
     assert abs(ega1.tcp[0][:3, 0] @ [1.0, 0, 0]) < 0.15  # X_TCP across the edges
 
 
-ONE_FACING = EgaParams(parents_per_pair=1)
+ONE_FACING = EgaParams(parents_per_pair=1, encompass_tilts=())
 
 
 def test_facing_and_middle_parents_agree_on_equal_edges():
@@ -127,7 +147,7 @@ def test_facing_and_middle_parents_agree_on_equal_edges():
 def test_more_parents_per_pair_spread_along_the_stretch():
     # a 10 cm box top: three places along each long pair, 15 mm apart at least
     prims = box_top(size=(0.10, 0.05), height=0.1)
-    ega1 = by_type(generate(prims, ega_params=EgaParams(parents_per_pair=3)), 1)
+    ega1 = by_type(generate(prims, ega_params=EgaParams(parents_per_pair=3, encompass_tilts=())), 1)
     across = ega1.take(np.flatnonzero(ega1.parent_distance < 0.06))  # across the 5 cm
     assert len(across) == 3
     x = np.sort(across.position[:, 0])
@@ -135,7 +155,8 @@ def test_more_parents_per_pair_spread_along_the_stretch():
     for k in range(len(across)):  # each pair still faces across: X_TCP ⟂ the long edges
         assert abs(across.tcp[k][:3, 0] @ [1.0, 0, 0]) < 0.15
     # a spacing larger than the stretch leaves the middle one only
-    one = by_type(generate(prims, ega_params=EgaParams(parents_per_pair=3, parent_spacing=0.2)), 1)
+    one = by_type(generate(prims, ega_params=EgaParams(parents_per_pair=3, parent_spacing=0.2,
+                                                         encompass_tilts=())), 1)
     assert len(one.take(np.flatnonzero(one.parent_distance < 0.06))) == 1
 
 
@@ -260,7 +281,7 @@ def test_aperture_limits_ega1_and_ega2():
     wide = box_top(size=(0.08, 0.08))  # d_p = 0.08 > d_max = 0.068
     hyps = generate(wide)
     assert not ({1, 2} & set(hyps.oppositions.ega.tolist()))
-    hyps = generate(wide, ega_params=EgaParams(max_aperture=0.1, parents="middle"))
+    hyps = generate(wide, ega_params=replace(PAPER, max_aperture=0.1))
     ega1 = by_type(hyps, 1)
     assert len(ega1) == 2
     np.testing.assert_allclose(ega1.aperture, 0.1)  # min(d_p + clearance, d_max)
