@@ -2,9 +2,10 @@
 
 meshcat 0.3.2's own server binds its web port on every interface (tornado's ``app.listen(port)``
 without an address) and outlives its parent. This one listens on 127.0.0.1 (web and ZMQ),
-answers only requests whose Host header is ``127.0.0.1`` or ``localhost`` (any other name — a
-DNS-rebinding page — gets 404) and exits by itself when its parent process goes away (polled
-every 0.5 s), besides the parent's own clean-up (:class:`ega.viz.live.LiveServer`).
+answers only requests whose Host header is ``127.0.0.1`` or ``localhost`` and whose Origin
+header, when there is one, names one of them too (any other name — a DNS-rebinding page, a
+cross-site script or WebSocket — gets 404) and exits by itself when its parent process goes
+away (polled every 0.5 s), besides the parent's own clean-up (:class:`ega.viz.live.LiveServer`).
 
 Prints ``zmq_url=…`` and ``web_url=…`` on stdout, one line each, once it is listening.
 """
@@ -22,6 +23,32 @@ ALLOWED_HOSTS = r"(127\.0\.0\.1|localhost)"
 another site that rebinds its DNS name to 127.0.0.1 sends its own name and gets 404."""
 
 
+def is_local(host: str | None, origin: str | None) -> bool:
+    """The Host header (``name[:port]``) names this machine (:data:`ALLOWED_HOSTS`) and the
+    Origin header, if any (``scheme://name[:port]``), does too."""
+    import re
+    from urllib.parse import urlsplit
+
+    def local(name: str | None) -> bool:
+        return name is not None and re.fullmatch(ALLOWED_HOSTS, name) is not None
+
+    if not local(urlsplit(f"//{host or ''}").hostname):
+        return False
+    return origin is None or local(urlsplit(origin).hostname)
+
+
+def _LocalRequest() -> Any:
+    """A tornado routing matcher of :func:`is_local` requests."""
+    from tornado.routing import Matcher
+
+    class LocalRequest(Matcher):  # type: ignore[misc]
+        def match(self, request: Any) -> dict[str, Any] | None:
+            headers = request.headers
+            return {} if is_local(headers.get("Host"), headers.get("Origin")) else None
+
+    return LocalRequest()
+
+
 def make_bridge(web_port: int | None = None, zmq_port: int | None = None) -> Any:
     """A meshcat ``ZMQWebSocketBridge`` whose web server listens on :data:`HOST` only
     (``None`` ports: the first free one from meshcat's defaults 7000 / 6000)."""
@@ -29,13 +56,14 @@ def make_bridge(web_port: int | None = None, zmq_port: int | None = None) -> Any
 
     class LocalBridge(ZMQWebSocketBridge):  # type: ignore[misc]
         def make_app(self) -> Any:
-            from tornado.routing import HostMatches, Rule
+            from tornado.routing import Rule
             from tornado.web import _ApplicationRouter
 
             app = super().make_app()
-            # only requests addressed to this machine by name reach the viewer (DNS rebinding)
+            # only requests addressed to this machine by name, from a page of this machine,
+            # reach the viewer (DNS rebinding, cross-site requests)
             app.default_router = _ApplicationRouter(
-                app, [Rule(HostMatches(ALLOWED_HOSTS), app.wildcard_router)])
+                app, [Rule(_LocalRequest(), app.wildcard_router)])
             listen = app.listen
 
             def listen_local(port: int, **kwargs: Any) -> Any:

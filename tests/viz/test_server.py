@@ -83,9 +83,10 @@ def test_web_and_zmq_ports_are_bound_to_localhost_only() -> None:
 def test_only_requests_addressed_to_localhost_are_answered() -> None:
     import http.client
 
-    def status(port: int, host: str) -> int:
+    def status(port: int, host: str, origin: str | None = None) -> int:
         conn = http.client.HTTPConnection("127.0.0.1", port, timeout=10)
-        conn.request("GET", "/static/", headers={"Host": host})
+        headers = {"Host": host} if origin is None else {"Host": host, "Origin": origin}
+        conn.request("GET", "/static/", headers=headers)
         code = conn.getresponse().status
         conn.close()
         return code
@@ -96,6 +97,21 @@ def test_only_requests_addressed_to_localhost_are_answered() -> None:
         assert status(web, f"localhost:{web}") == 200
         for rebound in (f"evil.example:{web}", "attacker.test", f"127.0.0.1.evil.example:{web}"):
             assert status(web, rebound) == 404, rebound
+        local = f"127.0.0.1:{web}"
+        assert status(web, local, f"http://localhost:{web}") == 200
+        for origin in ("http://evil.example", f"http://127.0.0.1.evil.example:{web}", "null"):
+            assert status(web, local, origin) == 404, origin
+
+
+@pytest.mark.parametrize(("host", "origin", "local"), [
+    ("127.0.0.1:7000", None, True), ("localhost", "http://127.0.0.1:7000", True),
+    ("LOCALHOST:7000", None, True), ("evil.example", None, False), (None, None, False),
+    ("127.0.0.1:7000", "https://evil.example", False), ("[::1]:7000", None, False),
+])
+def test_is_local_reads_host_and_origin(host, origin, local) -> None:
+    from ega.viz.server import is_local
+
+    assert is_local(host, origin) is local
 
 
 def test_stop_is_idempotent_and_refuses_more_commands() -> None:
