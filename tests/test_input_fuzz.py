@@ -4,7 +4,9 @@ cases a new user or an attacker tried, and a property test over mutated primitiv
 from __future__ import annotations
 
 import json
+import re
 
+import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -96,3 +98,130 @@ def test_a_mutated_primitives_file_reads_or_gives_a_one_line_error(tmp_path, val
         assert "mutated.json: " in str(exc)
     else:
         assert len(prims) == len(doc["primitives"])
+
+
+# --- scene files (TOML) ---------------------------------------------------------------------
+
+SCENE = {  # section -> key -> a valid TOML value
+    "": {"seed": "3"},
+    "object": {"library": '"cup"', "position": "[0.45, 0.05, 0.0]", "rpy": "[0.0, 0.0, 0.4]",
+               "color": "[0.2, 0.4, 0.9]", "mass": "0.2", "friction": "0.8",
+               "name": '"mine"'},
+    "random": {"count": "2", "from": '["library"]'},
+    "table": {"center": "[0.5, 0.0]", "size": "[0.6, 0.8]", "height": "0.4",
+              "color": "[0.55, 0.40, 0.25]"},
+    "camera": {"position": "[1.15, 0.0, 0.75]", "look_at": "[0.5, 0.0, 0.0]",
+               "up": "[0.0, 0.0, 1.0]", "focal": "540.0", "baseline": "0.12", "width": "640",
+               "height": "480"},
+    "workspace": {"x": "[0.35, 0.65]", "y": "[-0.2, 0.2]"},
+}
+
+TOML_SCALAR = (st.integers(-10**20, 10**20).map(str)
+               | st.floats(allow_nan=True, allow_infinity=True).map(
+                   lambda f: "nan" if f != f else ("inf" if f == float("inf") else
+                                                   "-inf" if f == float("-inf") else repr(f)))
+               | st.booleans().map(lambda b: "true" if b else "false")
+               | st.text(max_size=8).map(json.dumps))
+TOML_VALUE = st.recursive(TOML_SCALAR, lambda inner: st.lists(inner, max_size=4).map(
+    lambda xs: "[" + ", ".join(xs) + "]"), max_leaves=8)
+
+
+def scene_text(section: str, key: str, value: str | None) -> str:
+    """The valid scene with ``section.key`` set to ``value`` (None: removed)."""
+    lines = []
+    for sec, entries in SCENE.items():
+        if sec:
+            lines.append(f"[[{sec}]]" if sec == "object" else f"[{sec}]")
+        for k, v in entries.items():
+            if (sec, k) == (section, key):
+                if value is None:
+                    continue
+                v = value
+            lines.append(f"{k} = {v}")
+    return "\n".join(lines) + "\n"
+
+
+def test_the_fuzzed_scene_is_valid_unmutated(tmp_path):
+    from ega.sim.scene_file import parse_scene_file
+
+    path = tmp_path / "scene.toml"
+    path.write_text(scene_text("", "", None), encoding="utf-8")
+    scene = parse_scene_file(path)
+    assert scene.seed == 3 and len(scene.placements) == 3
+
+
+@settings(max_examples=80, deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(data=st.data())
+def test_a_mutated_scene_file_parses_or_gives_a_one_line_error(tmp_path, data):
+    from ega.errors import EgaError
+    from ega.sim.scene_file import parse_scene_file
+
+    section = data.draw(st.sampled_from(sorted(SCENE)))
+    key = data.draw(st.sampled_from(sorted(SCENE[section])))
+    value = data.draw(st.none() | TOML_VALUE)
+    path = tmp_path / "mutated.toml"
+    path.write_text(scene_text(section, key, value), encoding="utf-8")
+    before = path.read_bytes()
+    try:
+        parse_scene_file(path)
+    except EgaError as exc:
+        text = str(exc)
+        assert "\n" not in text and len(text) < 400, text
+        assert "mutated.toml" in text, text
+    assert path.read_bytes() == before
+
+
+# --- stereo calibration files (OpenCV YAML) -------------------------------------------------
+
+@pytest.fixture(scope="module")
+def calibration_text(tmp_path_factory) -> str:
+    """A valid stereo.yml (OpenCV FileStorage), as ``ega calibrate`` writes the nodes."""
+    import cv2
+
+    K = np.array([[540.0, 0.0, 320.0], [0.0, 540.0, 240.0], [0.0, 0.0, 1.0]])
+    path = tmp_path_factory.mktemp("calib") / "stereo.yml"
+    fs = cv2.FileStorage(str(path), cv2.FILE_STORAGE_WRITE)
+    for name, value in {"image_width": 640, "image_height": 480, "K1": K,
+                        "D1": np.zeros((1, 5)), "K2": K, "D2": np.zeros((1, 5)), "R": np.eye(3),
+                        "T": np.array([[-0.12], [0.0], [0.0]])}.items():
+        fs.write(name, value)
+    fs.release()
+    return path.read_text(encoding="utf-8")
+
+
+NUMBER = re.compile(r"-?\d+(\.\d+)?([eE][-+]?\d+)?")
+
+
+@settings(max_examples=80, deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(data=st.data())
+def test_a_mutated_calibration_file_reads_or_gives_a_one_line_error(tmp_path, calibration_text,
+                                                                    data):
+    from ega.io.stereo_calibration import read_stereo_calibration
+
+    text = calibration_text
+    how = data.draw(st.sampled_from(["number", "line", "truncate"]))
+    if how == "number":
+        spots = list(NUMBER.finditer(text))
+        m = spots[data.draw(st.integers(0, len(spots) - 1))]
+        new = data.draw(st.sampled_from(["1e300", "-1e300", "0", ".nan", ".inf", "-0.5", "abc",
+                                         "'x'", "[]", "1e-9", "123456789"]))
+        text = text[:m.start()] + new + text[m.end():]
+    elif how == "line":
+        lines = text.splitlines()
+        k = data.draw(st.integers(1, len(lines) - 1))  # keep the %YAML header
+        text = "\n".join(lines[:k] + lines[k + 1:]) + "\n"
+    else:
+        text = text[:data.draw(st.integers(0, len(text) - 1))]
+    path = tmp_path / "mutated.yml"
+    path.write_text(text, encoding="utf-8")
+    before = path.read_bytes()
+    try:
+        calib = read_stereo_calibration(path)
+    except InputError as exc:
+        one_line(exc)
+        assert "mutated.yml" in str(exc)
+    else:
+        assert np.all(np.isfinite(calib.left.K)) and calib.baseline > 0
+    assert path.read_bytes() == before

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -32,6 +33,13 @@ FOCAL_RANGE = (10.0, 100_000.0)
 """Focal lengths a camera matrix may hold [px] (a 1e-9 px focal length is a typo)."""
 MAX_DISTORTION = 1000.0
 """Largest |coefficient| accepted (wide-angle rational models reach tens; 1e10 is a typo)."""
+MAX_IMAGE_SIDE = 100_000
+"""The largest image width or height a calibration may give [px]."""
+BASELINE_RANGE = (1e-4, 100.0)
+"""The stereo baseline |T| a calibration may give [m] (zero is no stereo; 1e300 is a typo)."""
+MAX_MATRIX_SIDE = 16
+"""The most rows or columns of a matrix node (the largest, a 14-coefficient distortion, is
+1x14)."""
 
 
 class _Storage:
@@ -52,26 +60,28 @@ class _Storage:
             raise InputError(self.path, "file", "expected an OpenCV FileStorage file (YAML or "
                                                 "XML, e.g. written by cv2.FileStorage)")
 
+    def node(self, name: str) -> Any:
+        """The top-level node ``name`` (an empty node when missing)."""
+        try:
+            return self.fs.getNode(name)
+        except Exception:  # noqa: BLE001 - cv2.error: the document is not a map of nodes
+            raise InputError(self.path, "file", "expected a map of named nodes (an OpenCV "
+                                                "FileStorage file)") from None
+
     def has(self, name: str) -> bool:
-        return not self.fs.getNode(name).empty()
+        return not self.node(name).empty()
 
     def matrix(self, name: str, what: str) -> F64:
-        node = self.fs.getNode(name)
+        node = self.node(name)
         if node.empty():
             raise InputError(self.path, name, f"missing; expected {what}")
         value = None
         if node.isSeq():
-            try:
-                value = np.array([node.at(k).real() for k in range(node.size())], float)
-            except Exception:  # noqa: BLE001 - a nested sequence: not a matrix
-                value = None
+            value = _reals(node)
         elif node.isReal() or node.isInt():
             value = np.array([[node.real()]])
         elif node.isMap():
-            try:
-                value = node.mat()
-            except Exception:  # noqa: BLE001 - cv2.error: a map that is no opencv-matrix
-                value = None
+            value = self._opencv_matrix(name, node)
         if value is None:
             raise InputError(self.path, name, f"expected {what} (an OpenCV matrix), got a "
                                               "node that is not a matrix")
@@ -80,8 +90,36 @@ class _Storage:
             raise InputError(self.path, name, f"expected {what} with finite entries")
         return value
 
+    def _opencv_matrix(self, name: str, node: Any) -> F64 | None:
+        """An ``!!opencv-matrix`` map (rows, cols, dt, data) read node by node: OpenCV's own
+        ``FileNode.mat()`` aborts the process on some malformed maps (rows: 1e300)."""
+        rows, cols, data = node.getNode("rows"), node.getNode("cols"), node.getNode("data")
+        if not (rows.isInt() and cols.isInt() and data.isSeq()):
+            return None
+        r, c = int(rows.real()), int(cols.real())
+        if not (1 <= r <= MAX_MATRIX_SIDE and 1 <= c <= MAX_MATRIX_SIDE):
+            raise InputError(self.path, name, f"expected rows and cols in 1..{MAX_MATRIX_SIDE}"
+                                              f", got {r}x{c}")
+        values = _reals(data)
+        if values is None or values.size != r * c:
+            got = "a nested sequence" if values is None else f"{values.size} values"
+            raise InputError(self.path, name, f"expected {r}x{c} = {r * c} data values, got "
+                                              f"{got}")
+        return values.reshape(r, c)
+
     def close(self) -> None:
         self.fs.release()
+
+
+def _reals(node: Any) -> F64 | None:
+    """A FileStorage sequence of numbers as a 1-D array, or None when an item is not a
+    number."""
+    if node.size() > MAX_MATRIX_SIDE ** 2:
+        return None
+    items = [node.at(k) for k in range(node.size())]
+    if not all(i.isReal() or i.isInt() for i in items):
+        return None
+    return np.array([i.real() for i in items], float)
 
 
 def _shape(src: _Storage, name: str, m: F64, shape: tuple[int, int], what: str) -> F64:
@@ -133,9 +171,14 @@ def _rotation(src: _Storage, name: str) -> F64:
 def _translation(src: _Storage, name: str) -> F64:
     T = _shape(src, name, src.matrix(name, "a 3x1 translation [m]"), (3, 1),
                "a 3x1 translation [m]").reshape(3)
-    if np.linalg.norm(T) <= 1e-9:
-        raise InputError(src.path, name, "expected a non-zero 3x1 translation [m] (the "
-                                         "baseline), got zero")
+    lo, hi = BASELINE_RANGE
+    if not np.all(np.abs(T) <= hi):
+        raise InputError(src.path, name, f"expected a 3x1 translation [m] of at most {hi:g} m "
+                                         f"(the baseline), got {np.abs(T).max():g}")
+    baseline = float(np.linalg.norm(T))
+    if baseline < lo:
+        raise InputError(src.path, name, f"expected a 3x1 translation [m] (the baseline) of at "
+                                         f"least {lo:g} m, got {baseline:g}")
     return T
 
 
@@ -151,24 +194,33 @@ def _pose(src: _Storage, name: str) -> F64:
 
 def _image_size(src: _Storage, given: tuple[int, int] | None) -> tuple[int, int]:
     if src.has("image_width") or src.has("image_height"):
-        w = src.matrix("image_width", "the image width [px]").reshape(-1)
-        h = src.matrix("image_height", "the image height [px]").reshape(-1)
-        size = (w[0], h[0])
-        field = "image_width"
+        size = []
+        for name in ("image_width", "image_height"):
+            v = src.matrix(name, f"the {name[6:]} [px]").reshape(-1)
+            if v.size != 1:
+                raise InputError(src.path, name, f"expected one number [px], got {v.size} "
+                                                 "values")
+            _check_side(src, name, v[0])
+            size.append(v[0])
+        return int(size[0]), int(size[1])
     elif src.has("image_size"):
         v = src.matrix("image_size", "the image size [width, height] [px]").reshape(-1)
         if v.size != 2:
             raise InputError(src.path, "image_size", f"expected [width, height], got {v.size} "
                                                      "values")
-        size, field = (v[0], v[1]), "image_size"
+        for side in v:
+            _check_side(src, "image_size", side)
+        return int(v[0]), int(v[1])
     elif given is not None:
         return given
-    else:
-        raise InputError(src.path, "image_width", "missing; expected image_width and "
-                                                  "image_height [px] (or give the images)")
-    if not all(float(s).is_integer() and s > 0 for s in size):
-        raise InputError(src.path, field, f"expected positive integer pixel sizes, got {size}")
-    return int(size[0]), int(size[1])
+    raise InputError(src.path, "image_width", "missing; expected image_width and "
+                                              "image_height [px] (or give the images)")
+
+
+def _check_side(src: _Storage, name: str, side: float) -> None:
+    if not (float(side).is_integer() and 0 < side <= MAX_IMAGE_SIDE):
+        raise InputError(src.path, name, f"expected a positive integer pixel size up to "
+                                         f"{MAX_IMAGE_SIDE}, got {float(side):g}")
 
 
 def _build(K1: F64, D1: F64, K2: F64, D2: F64, R: F64, T: F64, size: tuple[int, int],

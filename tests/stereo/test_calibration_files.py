@@ -84,12 +84,15 @@ BAD_CASES = {
                  "R: expected an orthonormal rotation"),
     "reflection": (lambda n: n.update(R=np.diag([1.0, 1.0, -1.0])),
                    "R: expected an orthonormal rotation"),
-    "zero baseline": (lambda n: n.update(T=np.zeros((3, 1))), "T: expected a non-zero"),
+    "zero baseline": (lambda n: n.update(T=np.zeros((3, 1))), "T: expected a 3x1 translation "
+                      "[m] (the baseline) of at least 0.0001 m, got 0"),
+    "huge baseline": (lambda n: n.update(T=np.array([[1e300], [0.0], [0.0]])),
+                      "T: expected a 3x1 translation [m] of at most 100 m"),
     "T shape": (lambda n: n.update(T=np.zeros((2, 1))), "T: expected a 3x1 translation"),
     "bad K": (lambda n: n.update(K1=np.zeros((3, 3))), "K1: expected a 3x3 camera matrix"),
     "distortion size": (lambda n: n.update(D1=np.zeros((1, 3))),
                         "D1: expected 4, 5, 8, 12 or 14 distortion coefficients, got 3"),
-    "image size": (lambda n: n.update(image_width=-5), "image_width: expected positive"),
+    "image size": (lambda n: n.update(image_width=-5), "image_width: expected a positive"),
     "world pose": (lambda n: n.update(T_world_left=np.ones((4, 4))),
                    "T_world_left: expected a 4x4 rigid pose"),
     # #14: a matrix given as a string was a cv2 traceback; a 1e-9 px focal length and a 1e10
