@@ -9,6 +9,7 @@ in ``docs/memory.md`` and versioned (``PRAGMA user_version``).
 from __future__ import annotations
 
 import csv
+import functools
 import json
 import sqlite3
 import time
@@ -141,6 +142,35 @@ class RunInfo:
     config: dict[str, Any]
 
 
+@functools.cache
+def _expected_columns() -> dict[str, tuple[str, ...]]:
+    """Table → column names of the current schema."""
+    db = sqlite3.connect(":memory:")
+    db.executescript(SCHEMA)
+    out = {t: tuple(r[1] for r in db.execute(f"PRAGMA table_info({t})"))
+           for (t,) in db.execute("SELECT name FROM sqlite_master WHERE type='table'")}
+    db.close()
+    return out
+
+
+def _damage(db: sqlite3.Connection, tables: set[str]) -> str | None:
+    """Why an ega memory cannot be read (SQLite's quick_check, or a table whose columns differ
+    from the schema's), or None. Reads only; proportional to the file's size."""
+    try:
+        check = db.execute("PRAGMA quick_check(1)").fetchone()[0]
+        if check != "ok":
+            return f"SQLite quick_check: {' '.join(str(check).split())[:120]}"
+        for table, columns in _expected_columns().items():
+            if table not in tables:
+                continue
+            found = tuple(r[1] for r in db.execute(f"PRAGMA table_info({table})"))
+            if found != columns:
+                return f"table {table} has columns {' '.join(', '.join(found).split())[:120]}"
+    except (sqlite3.DatabaseError, UnicodeDecodeError) as exc:
+        return f"SQLite: {' '.join(str(exc).split())[:160]}"
+    return None
+
+
 class EpisodicMemory:
     """An episodic-memory file.
 
@@ -174,9 +204,10 @@ class EpisodicMemory:
             version = self.db.execute("PRAGMA user_version").fetchone()[0]
             tables = {r[0] for r in self.db.execute(
                 "SELECT name FROM sqlite_master WHERE type='table'")}
-        except sqlite3.DatabaseError as exc:
+        except (sqlite3.DatabaseError, UnicodeDecodeError) as exc:  # (a damaged message)
             self._release()
-            raise InputError(str(path), "file", f"is not an ega memory (SQLite: {exc})") from None
+            raise InputError(str(path), "file", f"is not an ega memory (SQLite: "
+                                                f"{' '.join(str(exc).split())[:160]})") from None
         if version not in (0, SCHEMA_VERSION, *MIGRATIONS):
             self.close()
             raise InputError(str(path), "user_version",
@@ -185,6 +216,12 @@ class EpisodicMemory:
             self.close()
             raise InputError(str(path), "file", "is not an ega memory (it holds other tables: "
                              f"{', '.join(sorted(tables))})")
+        if version:
+            problem = _damage(self.db, tables)
+            if problem:
+                self.close()
+                raise InputError(str(path), "file", f"is damaged or not an ega memory "
+                                                    f"({problem})")
         if read_only:
             if version == 0:
                 self.close()

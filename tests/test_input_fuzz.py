@@ -225,3 +225,54 @@ def test_a_mutated_calibration_file_reads_or_gives_a_one_line_error(tmp_path, ca
     else:
         assert np.all(np.isfinite(calib.left.K)) and calib.baseline > 0
     assert path.read_bytes() == before
+
+
+# --- images ---------------------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def png_bytes() -> bytes:
+    import cv2
+
+    img = np.zeros((48, 64, 3), np.uint8)
+    img[10:20, 10:30] = (200, 120, 40)
+    return cv2.imencode(".png", img)[1].tobytes()
+
+
+def test_an_image_header_claiming_huge_sizes_is_one_line(tmp_path, png_bytes):
+    import struct
+    import zlib
+
+    from ega.io.images import read_rgb
+
+    b = bytearray(png_bytes)
+    b[16:24] = struct.pack(">II", 60000, 60000)  # IHDR width, height
+    b[29:33] = struct.pack(">I", zlib.crc32(bytes(b[12:29])) & 0xFFFFFFFF)
+    path = tmp_path / "huge.png"
+    path.write_bytes(bytes(b))
+    with pytest.raises(InputError) as err:
+        read_rgb(path)
+    assert "huge.png: file: OpenCV cannot read it" in one_line(err.value)
+
+
+@settings(max_examples=60, deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(data=st.data())
+def test_a_mutated_image_reads_or_gives_a_one_line_error(tmp_path, png_bytes, data):
+    from ega.io.images import read_rgb
+
+    b = bytearray(png_bytes)
+    if data.draw(st.booleans()):
+        b = b[:data.draw(st.integers(0, len(b) - 1))]
+    for _ in range(data.draw(st.integers(0, 6))):
+        if b:
+            b[data.draw(st.integers(0, len(b) - 1))] = data.draw(st.integers(0, 255))
+    path = tmp_path / "mutated.png"
+    path.write_bytes(bytes(b))
+    try:
+        img = read_rgb(path)
+    except InputError as exc:
+        one_line(exc)
+        assert "mutated.png" in str(exc)
+    else:
+        assert img.ndim == 3 and img.shape[2] == 3 and img.dtype == np.uint8
+    assert path.read_bytes() == bytes(b)

@@ -50,10 +50,14 @@ class EgaGroup(click.Group):
         except EgaError as exc:
             click.echo(f"ega: error: {exc}", err=True)
             ctx.exit(exc.exit_code)
-        except (sqlite3.OperationalError, OSError) as exc:  # a full disk, not a bug: one line
+        except (sqlite3.DatabaseError, OSError) as exc:  # a full disk, not a bug: one line
             full = (isinstance(exc, OSError) and exc.errno in (errno.ENOSPC, errno.EDQUOT)) or \
                 "disk is full" in str(exc) or "disk I/O error" in str(exc)
             if not full:
+                if isinstance(exc, sqlite3.DatabaseError):
+                    reason = " ".join(str(exc).split())[:160]
+                    click.echo(f"ega: error: a memory file is damaged ({reason})", err=True)
+                    ctx.exit(2)
                 raise
             click.echo(f"ega: error: the disk is full ({exc}); what was already recorded is "
                        "kept (each capture and attempt is one transaction): free space and "

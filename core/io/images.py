@@ -11,6 +11,9 @@ from ega.errors import InputError
 from ega.io.stereo_calibration import read_stereo_calibration
 from ega.specs import Capture
 
+MAX_IMAGE_BYTES = 256_000_000
+"""The largest image file read [bytes] (a 64-megapixel PNG is about 200 MB)."""
+
 
 def read_rgb(path: str | Path) -> NDArray[np.uint8]:
     """(H, W, 3) uint8 RGB of an image file (grey images are repeated to three channels)."""
@@ -19,8 +22,16 @@ def read_rgb(path: str | Path) -> NDArray[np.uint8]:
     p = Path(path)
     if not p.is_file():
         raise InputError(str(p), "file", "not found")
-    img = cv2.imread(str(p), cv2.IMREAD_COLOR)
-    if img is None:
+    size = p.stat().st_size
+    if size > MAX_IMAGE_BYTES:
+        raise InputError(str(p), "file", f"is {size / 1e6:.0f} MB; expected at most "
+                                         f"{MAX_IMAGE_BYTES / 1e6:.0f} MB")
+    try:
+        img = cv2.imread(str(p), cv2.IMREAD_COLOR)
+    except cv2.error as exc:  # e.g. a header claiming more pixels than OpenCV will allocate
+        reason = str(exc).strip().splitlines()[-1].split(" in function")[0][-120:]
+        raise InputError(str(p), "file", f"OpenCV cannot read it ({reason})") from None
+    if img is None or img.ndim != 3 or img.shape[2] != 3:
         raise InputError(str(p), "file", "expected an image OpenCV can read (PNG, JPEG, ...)")
     return np.ascontiguousarray(img[:, :, ::-1])
 

@@ -61,6 +61,6 @@ def test_hypotheses_are_realised_on_the_embodiment():
     assert all(0.0 <= h["aperture"] <= 0.068 for h in hyps)
     text = CliRunner().invoke(cli, ["hypotheses", str(EXAMPLE), "--embodiment",
                                     "rx60_parallel"])
-    assert text.exit_code == 0 and "hypotheses: 36" in text.output
+    assert text.exit_code == 0 and "hypotheses: 48" in text.output
     bad = CliRunner().invoke(cli, ["hypotheses", str(EXAMPLE), "--embodiment", "nope"])
     assert bad.exit_code == 2 and "valid:" in bad.output

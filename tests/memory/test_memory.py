@@ -27,7 +27,8 @@ RUN = dict(embodiment="bot", backend="oracle", ranker="verticality", scene="defa
 
 def stored_capture(memory: EpisodicMemory, run: int) -> tuple[int, list[int]]:
     prims = box_top()
-    grasps = generate(prims, ega_params=EgaParams(parents="middle")).oppositions  # 12 EGAs
+    grasps = generate(prims, ega_params=EgaParams(parents="middle", encompass_tilts=())  # 12
+                      ).oppositions
     feats = grasp_features(grasps, prims.camera_position, [0, 0, -1])
     return memory.add_capture(
         run, camera={"position": prims.camera_position}, counts={"primitives": len(prims)},

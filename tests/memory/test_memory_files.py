@@ -143,3 +143,42 @@ def test_a_full_disk_is_one_line_and_keeps_what_was_recorded(tmp_path, monkeypat
     with EpisodicMemory(path, read_only=True) as memory:
         [run] = memory.runs()  # the run's start was recorded and is intact
         assert not run.finished and run.attempts == 0
+
+
+@pytest.fixture(scope="module")
+def memory_bytes(tmp_path_factory) -> bytes:
+    path = tmp_path_factory.mktemp("mem") / "m.db"
+    memory = EpisodicMemory(path)
+    memory.finish_run(memory.start_run(**RUN))
+    memory.close()
+    return path.read_bytes()
+
+
+def test_a_damaged_memory_file_is_one_line_exit_2_and_left_unchanged(tmp_path, memory_bytes):
+    """Property test (hypothesis) over byte-level damage: flipped bytes, truncation."""
+    from hypothesis import HealthCheck, given, settings
+    from hypothesis import strategies as st
+
+    @settings(max_examples=40, deadline=None, suppress_health_check=list(HealthCheck))
+    @given(data=st.data())
+    def check(data):
+        b = bytearray(memory_bytes)
+        if data.draw(st.booleans()):
+            b = b[:data.draw(st.integers(0, len(b) - 1))]
+        for _ in range(data.draw(st.integers(1, 8))):
+            if b:
+                b[data.draw(st.integers(0, len(b) - 1))] = data.draw(st.integers(0, 255))
+        path = tmp_path / "damaged.db"
+        for stale in tmp_path.glob("damaged.db*"):
+            stale.unlink()
+        path.write_bytes(bytes(b))
+        result = CliRunner().invoke(cli, ["memory", "stats", str(path)])
+        assert result.exception is None or isinstance(result.exception, SystemExit), \
+            result.exception
+        if result.exit_code != 0:
+            assert result.exit_code == 2
+            lines = [ln for ln in result.output.splitlines() if ln.strip()]
+            assert len(lines) == 1 and "damaged.db" in lines[0], lines
+        assert path.read_bytes() == bytes(b)
+
+    check()
