@@ -34,6 +34,9 @@ from ega.timing import StageTimer
 ACCEPTED, OUTSIDE_ROI, NO_ROOM, UNREACHABLE, TOOL_COLLISION, NO_PATH, NOT_EVALUATED = (
     "accepted", "outside_roi", "no_room", "unreachable", "tool_collision", "no_path",
     "not_evaluated")
+ROOM_BATCH = 64
+"""The room check runs on this many grasps (inside the region, in rank order) at a time, only
+as far as the filters get: grasps after the accepted ones stay ``not evaluated``."""
 VERDICTS = (ACCEPTED, OUTSIDE_ROI, NO_ROOM, UNREACHABLE, TOOL_COLLISION, NO_PATH, NOT_EVALUATED)
 """Every verdict, in the order the filters run."""
 
@@ -168,17 +171,23 @@ class GraspFilter:
             inside = in_box(grasps.position, self.workspace)
         room = np.ones(n, dtype=bool)
         seen = self.occupancy is not None and self.primitives is not None
-        if seen and n:
-            with timer.stage("room"):
-                idx = np.flatnonzero(inside)
-                room[idx] = has_room(grasps.take(idx), self.occupancy, self.primitives,
-                                     self.grasp_depth, self.contact_radius)
-        for k in np.asarray(order, dtype=np.int64):
+        order = np.asarray(order, dtype=np.int64)
+        queue = order[inside[order]]  # the room check, in order, a batch at a time
+        checked = 0
+        for k in order:
             if len(accepted) >= self.params.max_accepted:
                 break
             if not inside[k]:
                 verdict[k] = OUTSIDE_ROI
                 continue
+            if seen and checked < len(queue) and k == queue[checked]:
+                if checked % ROOM_BATCH == 0:
+                    with timer.stage("room"):
+                        batch = queue[checked:checked + ROOM_BATCH]
+                        room[batch] = has_room(grasps.take(batch), self.occupancy,
+                                               self.primitives, self.grasp_depth,
+                                               self.contact_radius)
+                checked += 1
             if not room[k]:
                 verdict[k] = NO_ROOM
                 continue
