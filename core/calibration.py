@@ -29,12 +29,20 @@ class CalibrationParams:
         subpix_half_window: half size of the ``cornerSubPix`` search window [px]; keep it
             below half a square's size in the image.
         fix_k3: fix the radial coefficient k3 at 0 (usual for ordinary lenses).
-        min_pairs: fewest usable pairs accepted.
+        min_pairs: fewest usable pairs accepted, each showing the board in its own pose.
+        same_pose_angle: two views whose board rotations differ by less than this [rad] and
+            positions by less than ``same_pose_distance`` [m] show the same pose (a copied
+            image adds nothing but false confidence).
+        min_baseline: the smallest camera distance accepted [m] (identical left and right
+            images give 0).
     """
 
     subpix_half_window: int = 5
     fix_k3: bool = True
     min_pairs: int = 3
+    same_pose_angle: float = 0.035
+    same_pose_distance: float = 0.005
+    min_baseline: float = 1e-4
 
 
 @dataclass(frozen=True, eq=False)
@@ -103,6 +111,23 @@ def _gray(path: str) -> NDArray[np.uint8]:
     return np.asarray(img, dtype=np.uint8)
 
 
+def _distinct_poses(rvecs: Sequence[NDArray], tvecs: Sequence[NDArray], angle: float,
+                    distance: float) -> int:
+    """How many of the board poses (``cv2.calibrateCamera``'s rvecs, tvecs) differ from every
+    earlier one by at least ``angle`` [rad] or ``distance`` [m]."""
+    import cv2
+
+    kept: list[tuple[NDArray, NDArray]] = []
+    for r, t in zip(rvecs, tvecs, strict=True):
+        R, tt = cv2.Rodrigues(np.asarray(r, float))[0], np.asarray(t, float).reshape(3)
+        same = any(np.linalg.norm(tt - t0) < distance and
+                   np.arccos(np.clip((np.trace(R0.T @ R) - 1.0) / 2.0, -1.0, 1.0)) < angle
+                   for R0, t0 in kept)
+        if not same:
+            kept.append((R, tt))
+    return len(kept)
+
+
 def calibrate_stereo(left: Sequence[str], right: Sequence[str], board: tuple[int, int],
                      square: float, params: CalibrationParams | None = None
                      ) -> CalibrationResult:
@@ -145,12 +170,23 @@ def calibrate_stereo(left: Sequence[str], right: Sequence[str], board: tuple[int
     assert size is not None
     flags = cv2.CALIB_FIX_K3 if p.fix_k3 else 0
     objs = [obj] * len(used)
-    rms_l, K1, D1, _, _ = cv2.calibrateCamera(objs, pts_l, size, None, None, flags=flags)
+    rms_l, K1, D1, rvecs, tvecs = cv2.calibrateCamera(objs, pts_l, size, None, None,
+                                                      flags=flags)
+    distinct = _distinct_poses(rvecs, tvecs, p.same_pose_angle, p.same_pose_distance)
+    if distinct < p.min_pairs:
+        raise EgaError(f"calibration needs at least {p.min_pairs} views of the board in "
+                       f"different poses; the {len(used)} usable pairs show {distinct} "
+                       "(copies of one image?)")
     rms_r, K2, D2, _, _ = cv2.calibrateCamera(objs, pts_r, size, None, None, flags=flags)
     criteria = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 100, 1e-6)
     out = cv2.stereoCalibrate(objs, pts_l, pts_r, K1, D1, K2, D2, size,
                               flags=cv2.CALIB_FIX_INTRINSIC, criteria=criteria)
     rms_s, R, T = out[0], out[5], out[6]
+    baseline = float(np.linalg.norm(T))
+    if not baseline >= p.min_baseline:
+        raise EgaError(f"the left and right images show the board from the same place "
+                       f"(baseline {baseline:.5f} m): a stereo calibration needs two cameras "
+                       "at different positions")
     T_rl = np.eye(4)
     T_rl[:3, :3], T_rl[:3, 3] = R, np.asarray(T).reshape(3)
     w, h = size

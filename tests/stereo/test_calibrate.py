@@ -69,3 +69,31 @@ def test_calibrate_cli_errors(board_folder: Path, tmp_path: Path) -> None:
     res = runner.invoke(cli, ["calibrate", "--left", str(tmp_path / "none*.png"), "--right",
                               "x", "--board", "9x6", "--square", "0.03", "--out", "o.yml"])
     assert res.exit_code == 2 and "no file matches" in res.output
+
+
+def test_a_calibration_that_cannot_be_right_is_refused(board_folder: Path,
+                                                       tmp_path: Path) -> None:
+    """#13: identical left and right images gave baseline 0.00000 m with exit 0; three copies
+    of one view gave 0.297 m (true 0.12). Neither is written now."""
+    import shutil
+
+    left = sorted(str(p) for p in board_folder.glob("left_*.png"))[:4]
+    right = sorted(str(p) for p in board_folder.glob("right_*.png"))[:4]
+    runner = CliRunner()
+
+    def run(lefts: list[str], rights: list[str], out: Path):
+        for k, (a, b) in enumerate(zip(lefts, rights, strict=True)):
+            shutil.copy(a, tmp_path / f"L{out.stem}_{k}.png")
+            shutil.copy(b, tmp_path / f"R{out.stem}_{k}.png")
+        return runner.invoke(cli, ["calibrate", "--left", str(tmp_path / f"L{out.stem}_*.png"),
+                                   "--right", str(tmp_path / f"R{out.stem}_*.png"), "--board",
+                                   "9x6", "--square", "0.03", "--out", str(out)])
+
+    same_camera = run(left, left, tmp_path / "a.yml")
+    assert same_camera.exit_code == 2, same_camera.output
+    assert "from the same place (baseline 0.00000 m)" in same_camera.output
+    copies = run([left[0]] * 3, [right[0]] * 3, tmp_path / "b.yml")
+    assert copies.exit_code == 2, copies.output
+    assert "at least 3 views of the board in different poses" in copies.output
+    assert "show 1" in copies.output
+    assert not (tmp_path / "a.yml").exists() and not (tmp_path / "b.yml").exists()
