@@ -161,3 +161,42 @@ def test_unknown_preset_lists_the_valid_ones():
 def test_missing_scene_file():
     with pytest.raises(InputError, match="no such scene file"):
         load_scene("does/not/exist.toml")
+
+
+def test_stray_fragments_of_a_scan_are_dropped_with_one_warning(tmp_path):
+    """#13: scans with a 2-triangle fragment beside the object were refused ("part 1 is flat
+    or degenerate"); now the fragment is dropped and the object is recentred without it."""
+    from ega.sim.meshes import mesh_object
+
+    body = trimesh.creation.box((0.05, 0.04, 0.06))
+    sliver = trimesh.Trimesh([[0.2, 0.0, 0.0], [0.201, 0.0, 0.0], [0.2, 0.001, 0.0],
+                              [0.2, 0.0, 0.001]], [[0, 1, 2], [0, 2, 3]])  # flat, far away
+    crumb = trimesh.creation.box((0.004, 0.004, 0.004))
+    crumb.apply_translation((-0.1, 0.0, 0.0))
+    path = tmp_path / "scan.stl"
+    trimesh.util.concatenate([body, sliver, crumb]).export(path)
+    with pytest.warns(UserWarning, match=r"scan.stl: dropped 2 stray fragment\(s\)"):
+        obj = mesh_object(path)
+    assert len(obj.pieces) == 1
+    v = obj.pieces[0].vertices
+    np.testing.assert_allclose(v.max(axis=0) - v.min(axis=0), [0.05, 0.04, 0.06], atol=1e-9)
+    np.testing.assert_allclose((v.max(axis=0) + v.min(axis=0))[:2], 0.0, atol=1e-9)
+    flat = tmp_path / "flat.stl"
+    sliver.export(flat)
+    with pytest.raises(InputError, match="flat.stl is flat or degenerate"):
+        mesh_object(flat)
+
+
+def test_an_obj_mug_with_a_handle_splits_into_its_parts(tmp_path):
+    """trimesh splits OBJ parts with networkx (a declared dependency now)."""
+    import networkx  # noqa: F401 - installed with ega
+
+    from ega.sim.meshes import mesh_object
+
+    cup = trimesh.creation.annulus(r_min=0.035, r_max=0.04, height=0.09)
+    handle = trimesh.creation.box((0.01, 0.02, 0.05))
+    handle.apply_translation((0.05, 0.0, 0.0))
+    path = tmp_path / "mug.obj"
+    trimesh.util.concatenate([cup, handle]).export(path)
+    obj = mesh_object(path)
+    assert len(obj.pieces) == 2
