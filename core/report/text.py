@@ -76,7 +76,8 @@ def render(report: dict[str, Any]) -> str:
     out.append(table("Table 1 - filter funnel, summed over captures", ["", *cols],
                      [[lab, *(f[c][n] for c in cols)] for lab, n in zip(labels, names,
                                                                         strict=True)],
-                     "not evaluated: left once the capture had its 5 accepted hypotheses"))
+                     "not evaluated: left once the capture had its accepted hypotheses "
+                     "(RunConfig.max_accepted; the room check runs only as far as that)"))
 
     h = report["hypothesis_counts"]
     keys = list(dict.fromkeys(k for c in cols for k in h[c]))
