@@ -54,8 +54,12 @@ class OccupancyParams:
     it [m], so a hand working at the region's border sees the objects beside it."""
     support_margin: float = 0.006
     """Surface points this close above a known support's top are the support [m]."""
-    contact_radius: float = 0.01
-    """Occupied cells this close to a grasp's own contact edges do not reject it [m]."""
+    contact_radius: float = 0.006
+    """Occupied cells this close to a grasp's own contact edges do not reject it [m]. Below
+    EGA 1's clearance (the fingers open 1 cm beyond each edge), so what lies under a finger
+    that stands off its edge counts: with 1 cm the inner finger of an EGA 1 across a plate's
+    rim went down onto the plate's floor, 6 mm below the rim (11 of 13 collisions in
+    complex-1…5); with 6 mm, 0 of 37 (and seed-3 piles: DR 52 % both, GSR 93 → 96 %)."""
     max_voxels: int = 4_000_000
     """Refuse a region with more voxels than this (memory: one byte each)."""
     infer_faces: bool = False
