@@ -121,6 +121,44 @@ def test_kill_and_resume_loses_and_duplicates_nothing(tmp_path):
     assert attempts_of(whole)[:before] == rows[:before]
 
 
+@pytest.mark.slow
+def test_kill_minus_9_in_a_loop_then_resume_equals_an_uninterrupted_run(tmp_path):
+    """The long version of the test above: killed at three random moments (during perception,
+    filtering, execution or a commit), resumed each time; nothing recorded is lost or doubled,
+    and the attempts before the first kill are those of a run never interrupted (CI runs the
+    one-kill version)."""
+    import random
+
+    rng = random.Random(5)
+    path = tmp_path / "m.db"
+    args = [sys.executable, "-m", "ega.cli", "run", "--embodiment", EMBODIMENT, "--backend",
+            "oracle", "--attempts", "8", "--seed", "2", "--memory", str(path)]
+    stored: list[list[tuple]] = []
+    for _ in range(3):
+        resume = ["--resume"] if path.exists() else []
+        child = subprocess.Popen(args + resume, stdout=subprocess.DEVNULL,
+                                 stderr=subprocess.DEVNULL)
+        time.sleep(rng.uniform(4.0, 14.0))
+        os.kill(child.pid, signal.SIGKILL)
+        child.wait()
+        if path.exists():
+            db = sqlite3.connect(path)
+            assert db.execute("PRAGMA integrity_check").fetchone()[0] == "ok"
+            db.close()
+            stored.append(attempts_of(path))
+    done = subprocess.run([*args, "--resume", "--json"] if path.exists() else args,
+                          capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    rows = attempts_of(path)
+    assert [r[0] for r in rows] == list(range(len(rows))) and len(rows) <= 8
+    for before in stored:  # what each kill left is kept, unchanged
+        assert rows[:len(before)] == before
+    whole = tmp_path / "whole.db"
+    subprocess.run([*args[:-1], str(whole)], check=True, capture_output=True)
+    first = len(stored[0]) if stored else 0
+    assert attempts_of(whole)[:first] == rows[:first]
+
+
 def test_resume_without_an_unfinished_run_is_an_error(tmp_path):
     Exploration(config(tmp_path, attempts=1)).run()
     from ega.errors import EgaError
