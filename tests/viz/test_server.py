@@ -123,11 +123,19 @@ def test_stop_is_idempotent_and_refuses_more_commands() -> None:
         server.send_packed("set_property", "/Grid", b"")
 
 
+def _as_a_background_job() -> None:
+    """The child starts with SIGINT ignored, as a background job of a non-interactive shell
+    does (how CI runs the suite): Python then installs no KeyboardInterrupt handler."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 def start_view(tmp_path: Path) -> tuple[subprocess.Popen, int, str]:
-    """``ega view`` (live) on a one-object scene; returns it, its server's pid and the URL."""
+    """``ega view`` (live) on a one-object scene, started with SIGINT ignored; returns it, its
+    server's pid and the URL."""
     proc = subprocess.Popen([sys.executable, "-m", "ega.cli", "view", "single:box_medium",
                              "--max-hypotheses", "20"], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, cwd=tmp_path)
+                            stderr=subprocess.PIPE, text=True, cwd=tmp_path,
+                            preexec_fn=_as_a_background_job)
     assert proc.stdout is not None
     url = ""
     deadline = time.monotonic() + 60
@@ -144,11 +152,7 @@ def start_view(tmp_path: Path) -> tuple[subprocess.Popen, int, str]:
     return proc, servers[0], url
 
 
-@pytest.mark.parametrize("sig", [
-    pytest.param(signal.SIGINT, marks=pytest.mark.xfail(
-        strict=False, reason="OPEN DEFECT: in a full .ci/run (not alone, not with tests/viz) ega "
-        "view has not exited 30 s after SIGINT; cause not found yet, see the session-3 note")),
-    signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
 def test_ega_view_takes_its_server_down_on_ctrl_c_and_sigterm(tmp_path: Path, sig) -> None:
     proc, server_pid, url = start_view(tmp_path)
     assert listening(port_of(url)) == {"0100007F"}
