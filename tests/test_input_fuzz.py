@@ -8,6 +8,7 @@ import re
 
 import numpy as np
 import pytest
+from fuzzing import damaged, one_line, reads_or_one_line
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -27,10 +28,6 @@ def write(path, data) -> str:
     return str(path)
 
 
-def one_line(exc: InputError) -> str:
-    text = str(exc)
-    assert "\n" not in text and len(text) < 300
-    return text
 
 
 def test_non_utf8_bytes(tmp_path):
@@ -91,13 +88,8 @@ def test_a_mutated_primitives_file_reads_or_gives_a_one_line_error(tmp_path, val
         doc["contours"][data.draw(st.integers(0, len(doc["contours"]) - 1))] = value
     path = tmp_path / "mutated.json"
     path.write_text(json.dumps(doc), encoding="utf-8")
-    try:
-        prims = read_primitives(path)
-    except InputError as exc:
-        one_line(exc)
-        assert "mutated.json: " in str(exc)
-    else:
-        assert len(prims) == len(doc["primitives"])
+    prims = reads_or_one_line(read_primitives, path)
+    assert prims is None or len(prims) == len(doc["primitives"])
 
 
 # --- scene files (TOML) ---------------------------------------------------------------------
@@ -154,7 +146,6 @@ def test_the_fuzzed_scene_is_valid_unmutated(tmp_path):
           suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(data=st.data())
 def test_a_mutated_scene_file_parses_or_gives_a_one_line_error(tmp_path, data):
-    from ega.errors import EgaError
     from ega.sim.scene_file import parse_scene_file
 
     section = data.draw(st.sampled_from(sorted(SCENE)))
@@ -162,14 +153,7 @@ def test_a_mutated_scene_file_parses_or_gives_a_one_line_error(tmp_path, data):
     value = data.draw(st.none() | TOML_VALUE)
     path = tmp_path / "mutated.toml"
     path.write_text(scene_text(section, key, value), encoding="utf-8")
-    before = path.read_bytes()
-    try:
-        parse_scene_file(path)
-    except EgaError as exc:
-        text = str(exc)
-        assert "\n" not in text and len(text) < 400, text
-        assert "mutated.toml" in text, text
-    assert path.read_bytes() == before
+    reads_or_one_line(parse_scene_file, path)
 
 
 # --- stereo calibration files (OpenCV YAML) -------------------------------------------------
@@ -216,15 +200,8 @@ def test_a_mutated_calibration_file_reads_or_gives_a_one_line_error(tmp_path, ca
         text = text[:data.draw(st.integers(0, len(text) - 1))]
     path = tmp_path / "mutated.yml"
     path.write_text(text, encoding="utf-8")
-    before = path.read_bytes()
-    try:
-        calib = read_stereo_calibration(path)
-    except InputError as exc:
-        one_line(exc)
-        assert "mutated.yml" in str(exc)
-    else:
-        assert np.all(np.isfinite(calib.left.K)) and calib.baseline > 0
-    assert path.read_bytes() == before
+    calib = reads_or_one_line(read_stereo_calibration, path)
+    assert calib is None or (np.all(np.isfinite(calib.left.K)) and calib.baseline > 0)
 
 
 # --- images ---------------------------------------------------------------------------------
@@ -260,19 +237,7 @@ def test_an_image_header_claiming_huge_sizes_is_one_line(tmp_path, png_bytes):
 def test_a_mutated_image_reads_or_gives_a_one_line_error(tmp_path, png_bytes, data):
     from ega.io.images import read_rgb
 
-    b = bytearray(png_bytes)
-    if data.draw(st.booleans()):
-        b = b[:data.draw(st.integers(0, len(b) - 1))]
-    for _ in range(data.draw(st.integers(0, 6))):
-        if b:
-            b[data.draw(st.integers(0, len(b) - 1))] = data.draw(st.integers(0, 255))
     path = tmp_path / "mutated.png"
-    path.write_bytes(bytes(b))
-    try:
-        img = read_rgb(path)
-    except InputError as exc:
-        one_line(exc)
-        assert "mutated.png" in str(exc)
-    else:
-        assert img.ndim == 3 and img.shape[2] == 3 and img.dtype == np.uint8
-    assert path.read_bytes() == bytes(b)
+    path.write_bytes(damaged(data, png_bytes))
+    img = reads_or_one_line(read_rgb, path)
+    assert img is None or (img.ndim == 3 and img.shape[2] == 3 and img.dtype == np.uint8)

@@ -48,12 +48,9 @@ def mesh_object(path: Path, *, scale: float = 1.0, mass: float = 0.1, friction: 
     parts = mesh.split(only_watertight=False) or [mesh]
     if len(parts) > MAX_PARTS:
         raise InputError(source, field, f"{path} has {len(parts)} parts; at most {MAX_PARTS}")
-    verts = np.asarray(mesh.vertices, float) * scale
-    lo, hi = verts.min(axis=0), verts.max(axis=0)
-    offset = np.array([-(lo[0] + hi[0]) / 2, -(lo[1] + hi[1]) / 2, -lo[2]])
     shapes, volumes = [], []
     for part in parts:
-        v = np.asarray(part.vertices, float) * scale + offset
+        v = np.asarray(part.vertices, float) * scale
         try:
             volume = float(trimesh.Trimesh(v, part.faces).convex_hull.volume)
         except Exception:  # noqa: BLE001 - qhull fails on flat parts

@@ -156,18 +156,14 @@ def memory_bytes(tmp_path_factory) -> bytes:
 
 def test_a_damaged_memory_file_is_one_line_exit_2_and_left_unchanged(tmp_path, memory_bytes):
     """Property test (hypothesis) over byte-level damage: flipped bytes, truncation."""
+    from fuzzing import damaged
     from hypothesis import HealthCheck, given, settings
     from hypothesis import strategies as st
 
     @settings(max_examples=40, deadline=None, suppress_health_check=list(HealthCheck))
     @given(data=st.data())
     def check(data):
-        b = bytearray(memory_bytes)
-        if data.draw(st.booleans()):
-            b = b[:data.draw(st.integers(0, len(b) - 1))]
-        for _ in range(data.draw(st.integers(1, 8))):
-            if b:
-                b[data.draw(st.integers(0, len(b) - 1))] = data.draw(st.integers(0, 255))
+        b = damaged(data, memory_bytes, max_flips=8, min_flips=1)
         path = tmp_path / "damaged.db"
         for stale in tmp_path.glob("damaged.db*"):
             stale.unlink()
