@@ -76,6 +76,9 @@ class RunConfig:
     planning_world: str = "surfaces"
     """``surfaces``: the occupancy map of what the backend sees, with the room filter
     (docs/planning-world.md); ``edges``: the paper's cubes at the reconstructed primitives."""
+    look: str = "textured"
+    """How the simulated surfaces look (:data:`ega.sim.textures.LOOKS`): ``textured`` (grain)
+    or ``flat`` (colours only)."""
 
     def as_dict(self) -> dict[str, Any]:
         """Plain values for the memory."""
@@ -281,7 +284,7 @@ class Exploration:
         if hasattr(backend, "with_seed"):
             backend = backend.with_seed(cfg.seed)
         ranker = make_ranker(cfg.ranker)
-        world, robot = robot_world(embodiment, cfg.scene, seed=cfg.seed)
+        world, robot = robot_world(embodiment, cfg.scene, seed=cfg.seed, look=cfg.look)
         executor = GraspExecutor(robot)
         rng = np.random.default_rng(cfg.seed)
         memory = EpisodicMemory(cfg.memory, create=not self.resume)
@@ -403,6 +406,7 @@ class Exploration:
                                                      "ranker")}
             stored["free_gripper"] = bool(run.config.get("free_gripper", False))
             stored["planning_world"] = run.config.get("planning_world", "edges")
+            stored["look"] = run.config.get("look", "flat")
             wanted = {k: getattr(cfg, k) for k in stored}
             if stored != wanted:
                 raise EgaError(f"{cfg.memory}: the unfinished run {run.id} was {stored}, "

@@ -57,6 +57,7 @@ class Round:
         max_failures: stop after this many sensed failures in a row (0: never).
         memory: the round's episodic-memory file.
         free_gripper: the embodiment's hand floats without its arm (``--free-gripper``).
+        look: how the simulated surfaces look (``--look``, :data:`ega.sim.textures.LOOKS`).
     """
 
     index: int
@@ -71,6 +72,7 @@ class Round:
     backend: str
     memory: str
     free_gripper: bool = False
+    look: str = "textured"
 
     @property
     def grasp_source(self) -> str:
@@ -113,7 +115,8 @@ def scenes(protocol: str, rounds: int, seed: int, objects: list[str] | None = No
 def plan_rounds(protocol: str, *, embodiment: str, rounds: int | None = None, seed: int = 0,
                 attempts: int | None = None, variants: list[str] | None = None,
                 backend: str = "oracle", out: str | Path = "ega-bench",
-                objects: list[str] | None = None, free_gripper: bool = False) -> list[Round]:
+                objects: list[str] | None = None, free_gripper: bool = False,
+                look: str = "textured") -> list[Round]:
     """Every round of a bench, variant after variant (see the module docstring)."""
     if protocol not in PROTOCOLS:
         raise UnknownNameError("bench protocol", protocol, PROTOCOLS)
@@ -134,5 +137,5 @@ def plan_rounds(protocol: str, *, embodiment: str, rounds: int | None = None, se
             plan.append(Round(len(plan), protocol, v, number, scene, round_seed(seed, number),
                               attempts, MAX_FAILURES[protocol], embodiment, backend,
                               str(out_dir / v / f"round-{number:03d}-{name}.db"),
-                              free_gripper))
+                              free_gripper, look))
     return plan

@@ -34,7 +34,7 @@ def run_round(job: Round) -> dict[str, Any]:
                        seed=job.seed, backend=job.backend, ranker=job.ranker,
                        memory=str(memory), grasp_source=job.grasp_source,
                        max_failures=job.max_failures, free_gripper=job.free_gripper,
-                       planning_world=job.planning_world)
+                       planning_world=job.planning_world, look=job.look)
     summary = Exploration(config).run().to_json()
     summary.update({"round": job.index, "number": job.number, "variant": job.variant,
                     "protocol": job.protocol})
@@ -128,7 +128,8 @@ def run_bench(jobs: Sequence[Round], *, workers: int = 1, out: str | Path = "ega
     first = jobs[0]
     doc = {
         "format": "ega.bench/1", "protocol": first.protocol, "embodiment": first.embodiment,
-        "backend": first.backend, "free_gripper": first.free_gripper, "workers": workers,
+        "backend": first.backend, "free_gripper": first.free_gripper, "look": first.look,
+        "workers": workers,
         "wall": wall,
         "variants": {v: metrics([r for r in rounds if r["variant"] == v]) for v in variants},
         "rounds": rounds,

@@ -65,6 +65,11 @@ class EgaGroup(click.Group):
             ctx.exit(1)
 
 
+LOOK_CHOICES = ("textured", "flat")
+"""``--look`` values: the keys of :data:`ega.sim.textures.LOOKS` (not imported here, so that
+the CLI starts without MuJoCo; a test keeps the two equal)."""
+
+
 def echo_json(data: Any) -> None:
     """Print ``data`` as JSON on stdout."""
     json.dump(data, sys.stdout, indent=1, allow_nan=False)

@@ -7,7 +7,7 @@ from typing import Any
 import click
 
 from ega.bench.protocols import VARIANTS as VARIANT_NAMES
-from ega.cli.base import echo_json
+from ega.cli.base import LOOK_CHOICES, echo_json
 
 OUTCOMES = ("successful", "unstable", "unsuccessful", "collision", "aborted")
 
@@ -49,12 +49,16 @@ def _progress(summary: dict[str, Any], done: int, total: int) -> None:
 @click.option("--free-gripper", is_flag=True,
               help="Float the embodiment's hand without its arm, as VGN does, so figures "
                    "compare with theirs.")
+@click.option("--look", type=click.Choice(LOOK_CHOICES), default="textured", show_default=True,
+              help="Simulated surfaces: textured (grain on objects, table, floor) or flat "
+                   "(colours only).")
 @click.option("--ucb", type=click.FloatRange(min=0.0), default=None,
               help="learning: also run learned:MODEL,ucb=B on the held-out scenes.")
 @click.option("--json", "as_json", is_flag=True, help="Print the ega.bench/1 JSON.")
 def bench(protocol: str, embodiment: str, rounds: int | None, attempts: int | None, seed: int,
           workers: int, backend: str, variant: str, compare: bool, objects: str | None,
-          out_dir: str, free_gripper: bool, ucb: float | None, as_json: bool) -> None:
+          out_dir: str, free_gripper: bool, look: str, ucb: float | None, as_json: bool
+          ) -> None:
     """Run PROTOCOL (single, complex, pile, packed): every round in a fresh process into its
     own memory under --out; print grasp success rate (GSR), declutter rate (DR) and outcomes
     per variant. `ega report OUT/PROTOCOL` gives the paper's tables of the same rounds.
@@ -78,7 +82,7 @@ def bench(protocol: str, embodiment: str, rounds: int | None, attempts: int | No
     names = [o.strip() for o in objects.split(",") if o.strip()] if objects else None
     jobs = plan_rounds(protocol, embodiment=embodiment, rounds=rounds, seed=seed,
                        attempts=attempts, variants=variants, backend=backend, out=out_dir,
-                       objects=names, free_gripper=free_gripper)
+                       objects=names, free_gripper=free_gripper, look=look)
     click.echo(f"bench {protocol}: {len(jobs)} rounds, {workers} worker(s), into "
                f"{out_dir}/{protocol}/", err=True)
     doc = run_bench(jobs, workers=workers, out=out_dir, progress=_progress)

@@ -127,12 +127,21 @@ def _run_backend(backend: Any, capture: Any, debug: bool) -> tuple[Any, Any, dic
 @click.option("--debug-dir", metavar="DIR",
               help="Write debug images here: primitives.png, contours.png (and matches.png "
                    "for stereo); see docs/stereo.md.")
+@click.option("--truth-disparity", "truth_path", type=click.Path(dir_okay=False),
+              help="True disparity of the left image (.pfm, .png, .npy; a rectified pair): "
+                   "report the primitives' share within 1 px and median error, beside "
+                   "OpenCV's SGBM at Canny edges (docs/stereo.md).")
+@click.option("--truth-scale", type=click.FloatRange(min=0.0, min_open=True), default=1.0,
+              show_default=True,
+              help="PNG truth: stored value per pixel of disparity (KITTI 256; Middlebury "
+                   "2001-2006: their scale factor).")
 @click.option("--json", "as_json", is_flag=True,
               help='Print {"primitives": N, "contours": M, "seconds": {stage: s}} on stdout '
                    "instead of the text report.")
 def perceive(scene: str | None, left_image: str | None, right_image: str | None,
              calib: str | None, backend_name: str, out: str, seed: int,
              options: tuple[str, ...], debug_dir: str | None = None,
+             truth_path: str | None = None, truth_scale: float = 1.0,
              as_json: bool = False) -> None:
     """Perceive a scene with a vision backend and write its 3D primitives to --out."""
     from ega.cli.base import warn_broken_plugins
@@ -149,6 +158,11 @@ def perceive(scene: str | None, left_image: str | None, right_image: str | None,
         capture, source = _image_capture(left_image, right_image, calib, timer)
     else:
         capture, source = _capture(scene, seed, timer)
+    truth = None
+    if truth_path is not None:  # before the perception: a bad file fails fast
+        from ega.disparity import read_disparity
+
+        truth = read_disparity(truth_path, truth_scale)
     if debug_dir is not None:  # before the perception: a bad directory fails fast
         from ega.vision_backends.stereo.debug import prepare_directory
 
@@ -162,6 +176,7 @@ def perceive(scene: str | None, left_image: str | None, right_image: str | None,
             from ega.vision_backends.stereo.debug import write_views
 
             written = write_views(debug_dir, views)
+    truth_report = None if truth is None else _truth_report(prims, capture, truth, truth_path)
     if debug_dir is not None and views is None:
         click.echo(f"ega: warning: backend {backend_name} gives no pixel positions; no debug "
                    "images", err=True)
@@ -173,7 +188,8 @@ def perceive(scene: str | None, left_image: str | None, right_image: str | None,
         echo_json({"primitives": len(prims), "contours": prims.contour_count,
                    "seconds": {k: float(v) for k, v in stages.items()},
                    "command_seconds": {k: float(v) for k, v in timer.seconds.items()},
-                   "debug_images": [str(p) for p in written]})
+                   "debug_images": [str(p) for p in written],
+                   **({} if truth_report is None else {"truth": truth_report[0]})})
         return
     click.echo(source)
     click.echo(f"backend {backend_name}: {len(prims)} primitives in {prims.contour_count} "
@@ -184,3 +200,32 @@ def perceive(scene: str | None, left_image: str | None, right_image: str | None,
         click.echo("  perceive [s]: " + ", ".join(f"{k} {v:.3f}" for k, v in inner.seconds.items()))
     if written:
         click.echo(f"debug images: {', '.join(str(p) for p in written)}")
+    if truth_report is not None:
+        for line in truth_report[1]:
+            click.echo(line)
+
+
+def _truth_report(prims: Any, capture: Any, truth: Any, path: str | None
+                  ) -> tuple[dict[str, Any], list[str]]:
+    """The primitives and OpenCV's SGBM (at Canny edges) against the true disparity: the
+    ``--json`` entry and the report lines."""
+    import dataclasses
+
+    import numpy as np
+
+    from ega.disparity import canny_pixels, errors_at, primitive_disparity_errors, sgbm_reference
+    from ega.errors import InputError
+
+    if capture.calibration.left.distortion.any() or capture.calibration.right.distortion.any():
+        raise InputError(str(path), "truth disparity", "expected a rectified pair (no "
+                         "distortion in the calibration)")
+    ours = primitive_disparity_errors(prims, capture.calibration, truth)
+    pixels = canny_pixels(capture.left)
+    reference = sgbm_reference(capture.left, capture.right, float(np.nanmax(truth)))
+    u, v = pixels[:, 0].astype(int), pixels[:, 1].astype(int)
+    theirs = errors_at(pixels, reference[v, u], truth)
+    lines = [ours.line("primitives vs truth"),
+             theirs.line("OpenCV SGBM at Canny edges")]
+    return {"primitives": dataclasses.asdict(ours), "sgbm_canny": dataclasses.asdict(theirs)}, \
+        lines
+

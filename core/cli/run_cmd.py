@@ -6,7 +6,7 @@ import sys
 
 import click
 
-from ega.cli.base import echo_json
+from ega.cli.base import LOOK_CHOICES, echo_json
 
 LABELS = ("successful", "unstable", "unsuccessful", "collision", "aborted")
 
@@ -38,11 +38,14 @@ def _progress(done: int, budget: int, label: str) -> None:
               show_default=True,
               help="surfaces: occupancy map of what the backend sees, with the finger-room "
                    "check (docs/planning-world.md); edges: the paper's, edge primitives only.")
+@click.option("--look", type=click.Choice(LOOK_CHOICES), default="textured", show_default=True,
+              help="Simulated surfaces: textured (grain on objects, table, floor) or flat "
+                   "(colours only).")
 @click.option("--json", "as_json", is_flag=True, help="Print ega.run/1 JSON.")
 @click.option("--viz", is_flag=True, help="Show the run in meshcat (127.0.0.1).")
 def run(embodiment: str, scene: str, attempts: int, seed: int, backend: str, ranker: str,
-        memory_path: str, resume: bool, max_accepted: int, planning_world: str, as_json: bool,
-        viz: bool) -> None:
+        memory_path: str, resume: bool, max_accepted: int, planning_world: str, look: str,
+        as_json: bool, viz: bool) -> None:
     """Look, hypothesise, rank, filter, grasp, sense, remember — until the budget is spent."""
     from ega.cli.base import warn_broken_plugins
     from ega.exploration import Exploration, RunConfig
@@ -50,7 +53,7 @@ def run(embodiment: str, scene: str, attempts: int, seed: int, backend: str, ran
     warn_broken_plugins()
     config = RunConfig(embodiment=embodiment, scene=scene, attempts=attempts, seed=seed,
                        backend=backend, ranker=ranker, memory=memory_path,
-                       max_accepted=max_accepted, planning_world=planning_world)
+                       max_accepted=max_accepted, planning_world=planning_world, look=look)
     viewer = None
     if viz:
         from ega.viz import RunViewer  # type: ignore[attr-defined]

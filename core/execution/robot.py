@@ -158,7 +158,8 @@ class SimRobot:
 
 
 def robot_world(embodiment: object, scene: Scene | str | Path, *, seed: int | None = None,
-                use_rig: bool = True, settle: bool = True) -> tuple[World, SimRobot]:
+                use_rig: bool = True, settle: bool = True, look: str | None = None
+                ) -> tuple[World, SimRobot]:
     """Build ``scene`` with the embodiment's robot attached, settled, and bind the robot.
 
     The embodiment's :class:`SimulationInterface` decides, when it gives them: the stereo rig
@@ -166,6 +167,7 @@ def robot_world(embodiment: object, scene: Scene | str | Path, *, seed: int | No
     the objects lie (``placement``). ``scene`` is a resolved :class:`Scene` (moved into the
     placement region when laid out for another, see :func:`ega.sim.place_on.place_on`) or a
     preset name / scene file, loaded with ``seed`` and drawn inside the placement region.
+    ``look`` (:data:`ega.sim.textures.LOOKS`) overrides the scene's.
     """
     from ega.sim.place_on import place_on
     from ega.sim.presets import load_scene
@@ -182,6 +184,8 @@ def robot_world(embodiment: object, scene: Scene | str | Path, *, seed: int | No
         placed = place_on(scene, interface.table, region)  # type: ignore[arg-type]
         if use_rig and interface.rig is not None:
             placed = dataclasses.replace(placed, rig=interface.rig)
+        if look is not None:
+            placed = dataclasses.replace(placed, look=look)
         world = build_world(placed, interface.attachment, settle=settle)
         on_robot = objects_on_robot(world) if settle else []
         drawn = spec is not None and is_drawn(spec)

@@ -12,6 +12,7 @@ An embodiment attaches its robot with a :class:`RobotAttachment`; the core never
 
 from __future__ import annotations
 
+import zlib
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -20,8 +21,10 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
+from ega.errors import UnknownNameError
 from ega.sim.objects import ObjectDef, matrix_to_quat
 from ega.sim.scene import Placement, Scene
+from ega.sim.textures import LOOKS, add_grain_material
 
 FLOOR_NAME = "floor"
 TABLE_NAME = "table"
@@ -84,13 +87,16 @@ def build_spec(scene: Scene, robot: RobotAttachment | None = None) -> mujoco.MjS
     spec = mujoco.MjSpec()
     spec.modelname = "ega_world"
     _options(spec)
-    _floor(spec)
+    if scene.look not in LOOKS:
+        raise UnknownNameError("scene look", scene.look, LOOKS)
+    textured = scene.look == "textured"
+    _floor(spec, textured)
     if scene.table is not None:
-        _table(spec, scene)
+        _table(spec, scene, textured)
     _lights(spec)
     scene.rig.add_to(spec)
     for i, placement in enumerate(scene.placements):
-        add_object(spec, i, placement, scene.surface_height)
+        add_object(spec, i, placement, scene.surface_height, textured=textured)
     if scene.corral is not None:
         _corral(spec, scene.corral, scene.surface_height)
     if robot is not None:
@@ -132,21 +138,24 @@ def _options(spec: mujoco.MjSpec) -> None:
     h.specular = [0.0, 0.0, 0.0]
 
 
-def _floor(spec: mujoco.MjSpec) -> None:
+def _floor(spec: mujoco.MjSpec, textured: bool) -> None:
+    material = add_grain_material(spec, FLOOR_NAME, 1, plane=True) if textured else ""
     spec.worldbody.add_geom(
         name=FLOOR_NAME, type=mujoco.mjtGeom.mjGEOM_PLANE, size=[3.0, 3.0, 0.05],
-        rgba=[*FLOOR_COLOR, 1.0], friction=[FLOOR_FRICTION, 0.005, FOAM_ROLLING],
+        rgba=[*FLOOR_COLOR, 1.0], material=material, friction=[FLOOR_FRICTION, 0.005, FOAM_ROLLING],
         solref=list(FOAM_SOLREF), solimp=list(FOAM_SOLIMP), priority=1, condim=6)
 
 
-def _table(spec: mujoco.MjSpec, scene: Scene) -> None:
+def _table(spec: mujoco.MjSpec, scene: Scene, textured: bool) -> None:
     t = scene.table
     assert t is not None
     thick = 0.03
+    material = add_grain_material(spec, TABLE_NAME, 2) if textured else ""
     spec.worldbody.add_geom(
         name=TABLE_NAME, type=mujoco.mjtGeom.mjGEOM_BOX,
         size=[t.size[0] / 2, t.size[1] / 2, thick / 2],
         pos=[t.center[0], t.center[1], t.height - thick / 2], rgba=[*t.color, 1.0],
+        material=material,
         friction=[0.8, 0.005, 0.0001], priority=1, condim=4)
     leg_h = t.height - thick
     for sx in (-1, 1):
@@ -168,10 +177,13 @@ def _lights(spec: mujoco.MjSpec) -> None:
 
 
 def add_object(spec: mujoco.MjSpec, index: int, placement: Placement,
-               surface_height: float) -> mujoco.MjsBody:
-    """Add a free body for ``placement`` at its drop pose; one geom per convex piece."""
+               surface_height: float, *, textured: bool = False) -> mujoco.MjsBody:
+    """Add a free body for ``placement`` at its drop pose; one geom per convex piece, with a
+    grain texture of its own when ``textured`` (:mod:`ega.sim.textures`)."""
     obj = placement.obj
     name = object_body_name(index, obj)
+    # the same product looks the same: the grain is drawn from the object's name
+    material = add_grain_material(spec, name, zlib.crc32(obj.name.encode())) if textured else ""
     T = placement.drop_pose(surface_height)
     body = spec.worldbody.add_body(name=name, pos=T[:3, 3].tolist(),
                                    quat=list(matrix_to_quat(T[:3, :3])))
@@ -186,7 +198,7 @@ def add_object(spec: mujoco.MjSpec, index: int, placement: Placement,
             mesh.userface = np.asarray(piece.faces, int).reshape(-1).tolist()
             mesh.inertia = mujoco.mjtMeshInertia.mjMESH_INERTIA_CONVEX
             body.add_geom(name=gname, type=mujoco.mjtGeom.mjGEOM_MESH, meshname=mesh.name,
-                          mass=mass, rgba=rgba, friction=friction, condim=4,
+                          mass=mass, rgba=rgba, friction=friction, condim=4, material=material,
                           solref=list(OBJECT_SOLREF), solimp=list(OBJECT_SOLIMP))
             continue
         gtype = {"box": mujoco.mjtGeom.mjGEOM_BOX, "cylinder": mujoco.mjtGeom.mjGEOM_CYLINDER,
@@ -195,5 +207,5 @@ def add_object(spec: mujoco.MjSpec, index: int, placement: Placement,
         size = list(piece.size) + [0.0] * (3 - len(piece.size))
         body.add_geom(name=gname, type=gtype, size=size, pos=list(piece.pos),
                       quat=list(piece.quat), mass=mass, rgba=rgba, friction=friction, condim=4,
-                      solref=list(OBJECT_SOLREF), solimp=list(OBJECT_SOLIMP))
+                      material=material, solref=list(OBJECT_SOLREF), solimp=list(OBJECT_SOLIMP))
     return body

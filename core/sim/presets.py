@@ -44,7 +44,8 @@ def load_scene(spec: str | Path, *, seed: int | None = None, pose: int | None = 
                workspace: Workspace | None = None, redraw: int = 0) -> Scene:
     """A scene from a TOML file path or a preset name (see the module docstring).
 
-    ``seed`` overrides the scene's seed (file, ``clutter``, ``pile``, ``packed``); ``pose``
+    ``seed`` overrides the scene's seed (file, ``clutter``, a bare ``pile``/``packed``; the K of
+    ``pile:K`` names the draw and wins over it); ``pose``
     the pose index of ``single:<object>``; ``workspace`` the region presets place objects in
     (scene files keep their own; see :func:`ega.sim.place_on.place_on`); ``redraw`` > 0 draws
     a drawn preset (``clutter``, ``pile``, ``packed``, and the layout of ``complex-k``) anew,
@@ -69,8 +70,8 @@ def load_scene(spec: str | Path, *, seed: int | None = None, pose: int | None = 
             int(name[8:]) in COMPLEX:
         return complex_scene(int(name[8:]), ws, redraw)
     if name in ("pile", "packed"):
-        rnd = _int(text, arg, "round") if arg else 0
-        rnd = rnd if seed is None else seed
+        # pile:K names its draw; a bare pile takes the run's seed
+        rnd = _int(text, arg, "round") if arg else (seed or 0)
         return pile(rnd, ws, redraw) if name == "pile" else packed(rnd, ws, redraw)
     raise UnknownNameError("scene", text, PRESET_FORMS + ["<file>.toml"])
 

@@ -151,6 +151,8 @@ class Scene:
         workspace: the region random objects were placed in.
         corral: optional (x, y, half_size) [m] of temporary walls around the drop region:
             the objects settle inside, the walls are removed and they settle again (a pile).
+        look: how surfaces are rendered (:data:`ega.sim.textures.LOOKS`): ``textured`` (grain
+            on objects, table and floor) or ``flat`` (colours only).
     """
 
     name: str
@@ -160,6 +162,7 @@ class Scene:
     rig: RigConfig = field(default_factory=RigConfig)
     workspace: Workspace = field(default_factory=Workspace)
     corral: tuple[float, float, float] | None = None
+    look: str = "textured"
 
     @property
     def surface_height(self) -> float:

@@ -18,8 +18,9 @@ from ega.sim.objects import ObjectDef
 from ega.sim.placing import PlacementError, place_growing
 from ega.sim.rig import RigConfig
 from ega.sim.scene import Placement, Scene, TableConfig, Workspace
+from ega.sim.textures import LOOKS
 
-TOP_KEYS = {"seed", "object", "random", "table", "camera", "workspace"}
+TOP_KEYS = {"seed", "object", "random", "table", "camera", "workspace", "look"}
 OBJECT_KEYS = {"library", "mesh", "name", "position", "rpy", "scale", "color", "mass", "friction"}
 RANDOM_KEYS = {"count", "from", "mass", "scale"}
 TABLE_KEYS = {"center", "size", "height", "color"}
@@ -110,7 +111,10 @@ def parse_scene_file(path: str | Path, seed: int | None = None) -> Scene:
     if "random" in doc:
         rng = np.random.default_rng(seed)
         placements += _random(source, path.parent, doc["random"], workspace, rng, placements)
-    return Scene(source, seed, tuple(placements), table, rig, workspace)
+    look = doc.get("look", "textured")
+    if look not in LOOKS:
+        top.fail("look", f"expected one of {', '.join(LOOKS)}, got {look!r}")
+    return Scene(source, seed, tuple(placements), table, rig, workspace, look=look)
 
 
 def _object(source: str, base: Path, i: int, entry: Any) -> Placement:

@@ -84,3 +84,15 @@ def test_pile_is_a_heap_and_its_walls_are_gone():
     assert not any(n.startswith("corral") for n in names)
     xy = np.array([o.pose()[:2, 3] for o in world.objects])
     assert np.max(np.linalg.norm(xy - xy.mean(axis=0), axis=1)) < 0.15
+
+
+def test_pile_k_names_its_draw_whatever_the_run_seed():
+    """`ega run --scene pile:13000` (the CLI passes --seed 0) must run round 13000, not 0."""
+    a = load_scene("pile:13000", seed=0)
+    b = load_scene("pile:13000")
+    c = load_scene("pile", seed=13000)
+    names = [[p.obj.name for p in s.placements] for s in (a, b, c)]
+    assert names[0] == names[1] == names[2]
+    assert [p.position for p in a.placements] == [p.position for p in c.placements]
+    assert [p.position for p in a.placements] != \
+        [p.position for p in load_scene("pile:0").placements]

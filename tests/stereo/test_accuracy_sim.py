@@ -9,6 +9,7 @@ regression (e.g. a wrong disparity sign, a broken sub-pixel step, lost contours)
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -33,8 +34,12 @@ from ega.vision_backends.stereo.pipeline import StereoBackend  # noqa: E402
 
 
 def _run(spec: str, factor: float = 1.0):
+    # flat colours: these tests measure edges against the true *geometric* edges, and on
+    # textured surfaces the grain's own edges (correct 3D points on the faces, see
+    # test_disparity.py) would count as errors
     try:
-        world = sim.build_world(with_rig_distance(sim.load_scene(spec), factor))
+        scene = dataclasses.replace(sim.load_scene(spec), look="flat")
+        world = sim.build_world(with_rig_distance(scene, factor))
         capture = world.capture()
     except Exception as exc:  # no offscreen GL on this machine
         pytest.skip(f"cannot render the simulated scene: {exc}")

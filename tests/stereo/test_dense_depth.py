@@ -45,7 +45,10 @@ def sim_run():
     rig_config = sim.RigConfig(position=RIG_POSITION, look_at=RIG_LOOK_AT, width=RIG_SIZE[0],
                                height=RIG_SIZE[1], focal=RIG_FOCAL)
     try:
-        world = sim.build_world(replace(sim.load_scene("default"), rig=rig_config))
+        # flat colours: this tests the texture-support mask on textureless faces and floor
+        # (the grain's case is test_disparity.py)
+        world = sim.build_world(replace(sim.load_scene("default"), rig=rig_config,
+                                        look="flat"))
         capture = world.capture()
     except Exception as exc:  # no offscreen GL on this machine
         pytest.skip(f"cannot render the simulated scene: {exc}")

@@ -13,6 +13,8 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
+from ega.sim.textures import texture_mean
+
 FloatArray = NDArray[np.float64]
 DEFAULT_RGBA = np.array([0.5, 0.5, 0.5, 1.0], dtype=np.float32)
 
@@ -40,13 +42,16 @@ def side_colours(image: FloatArray, uv: FloatArray, side_2d: FloatArray, offset:
 
 def geom_colours(model: mujoco.MjModel) -> FloatArray:
     """(ngeom, 4) RGBA of every geom as rendered without lighting: the geom's rgba, or its
-    material's when the geom has a material and the default rgba (MuJoCo's rule)."""
+    material's when the geom has a material and the default rgba (MuJoCo's rule), times the
+    mean of the material's texture (the grain of :mod:`ega.sim.textures`)."""
     rgba = np.array(model.geom_rgba, dtype=float)
     matid = np.asarray(model.geom_matid)
     default = np.all(np.isclose(model.geom_rgba, DEFAULT_RGBA), axis=1)
     use_mat = (matid >= 0) & default
     if use_mat.any():
         rgba[use_mat] = model.mat_rgba[matid[use_mat]]
+    for g in np.flatnonzero(matid >= 0):
+        rgba[g, :3] *= texture_mean(model, int(g))
     return rgba
 
 

@@ -248,3 +248,26 @@ def dense_depth(left: NDArray[np.uint8], right: NDArray[np.uint8], rect: Rectifi
     depth = np.full((height, width), np.nan, np.float32)
     depth[:h * scale, :w * scale] = np.repeat(np.repeat(z, scale, axis=0), scale, axis=1)
     return DenseDepth(disparity, textured, depth, camera, scale, (d_min, n_disp))
+
+
+def disparity_window(dense: DenseDepth, shape: tuple[int, int], radius: int
+                     ) -> tuple[F32, F32]:
+    """(H, W) lowest and highest of SGBM's disparities [px at full scale] within ``radius``
+    [px] of each full-scale left pixel (+inf / −inf where it found none): the prior the edge
+    matcher's candidates are gated with (:func:`~ega.vision_backends.stereo.match.match`).
+    An edge lies between its two sides' disparities — a silhouette has the near side's — so
+    the window's range, not one pixel's value, is what it must agree with."""
+    d = dense.disparity * np.float32(dense.scale)
+    h, w = shape
+    k = cv2.getStructuringElement(cv2.MORPH_RECT, (2 * radius + 1, 2 * radius + 1))
+    lo = cv2.erode(np.where(np.isfinite(d), d, np.inf).astype(np.float32), k)
+    hi = cv2.dilate(np.where(np.isfinite(d), d, -np.inf).astype(np.float32), k)
+    size = (d.shape[1] * dense.scale, d.shape[0] * dense.scale)
+    lo = cv2.resize(lo, size, interpolation=cv2.INTER_NEAREST)
+    hi = cv2.resize(hi, size, interpolation=cv2.INTER_NEAREST)
+    out_lo = np.full((h, w), np.inf, np.float32)
+    out_hi = np.full((h, w), -np.inf, np.float32)
+    hh, ww = min(h, size[1]), min(w, size[0])
+    out_lo[:hh, :ww], out_hi[:hh, :ww] = lo[:hh, :ww], hi[:hh, :ww]
+    return out_lo, out_hi
+

@@ -95,12 +95,17 @@ def _best_per(group: I64, score: F64, n: int) -> I64:
 
 
 def match(pl: Primitives2D, pr: Primitives2D, focal: float, baseline: float,
-          params: MatchParams | None = None) -> Matches:
+          params: MatchParams | None = None,
+          prior: tuple[NDArray, NDArray] | None = None) -> Matches:
     """Match left to right primitives: epipolar candidates, multi-modal similarity, winner-take-
     all with a uniqueness ratio, and a left–right consistency check.
 
     ``focal`` [px] and ``baseline`` [m] of the rectified pair set the disparity range from
-    ``params.z_range``.
+    ``params.z_range``. ``prior``: (H, W) lowest and highest disparity a dense matcher found
+    near each left pixel (:func:`~ega.vision_backends.stereo.dense.disparity_window`; ±inf
+    where it found none); a candidate outside that range by more than
+    ``params.prior_tolerance`` is dropped where there is one, so repeated texture along the
+    row cannot win (the full range is searched elsewhere).
     """
     p = params or MatchParams()
     empty = Matches(*(np.zeros(0, np.int64),) * 2, np.zeros(0), np.zeros(0), 0)
@@ -117,6 +122,15 @@ def match(pl: Primitives2D, pr: Primitives2D, focal: float, baseline: float,
     d_min, d_max = focal * baseline / p.z_range[1], focal * baseline / p.z_range[0]
     ok = (disparity >= d_min) & (disparity <= d_max) & (np.hypot(du, dv) <= p.row_window)
     il, ir, disparity = il[ok], ir[ok], disparity[ok]
+    if prior is not None and len(il):
+        lo_map, hi_map = prior
+        h, w = lo_map.shape
+        u = np.clip(np.rint(pl.uv[il, 0]).astype(np.int64), 0, w - 1)
+        v = np.clip(np.rint(pl.uv[il, 1]).astype(np.int64), 0, h - 1)
+        lo, hi = lo_map[v, u], hi_map[v, u]
+        ok = ~np.isfinite(lo) | ((disparity >= lo - p.prior_tolerance)
+                                 & (disparity <= hi + p.prior_tolerance))
+        il, ir, disparity = il[ok], ir[ok], disparity[ok]
     n_candidates = len(il)
     s = similarity(pl, pr, il, ir, p)
     ok = s >= p.min_similarity

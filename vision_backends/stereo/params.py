@@ -99,6 +99,12 @@ class MatchParams:
     lr_tolerance: float = 1.5
     """Left–right check: the right primitive's own best left match must lie within this many
     px of the pair's disparity [px]."""
+    prior_radius: int = 3
+    """The dense match seeds the edge matching: a left primitive's candidates must agree with
+    the disparities SGBM found within this many px of it [px, full scale]; 0 turns the
+    prior off (the paper's matching alone)."""
+    prior_tolerance: float = 1.5
+    """... within this many px beyond their range [px]."""
 
 
 @dataclass(frozen=True)

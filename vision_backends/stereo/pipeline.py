@@ -25,7 +25,7 @@ from ega.primitives import PrimitiveSet
 from ega.specs import Capture
 from ega.timing import StageTimer
 from ega.vision_backends.stereo.contours import link_contours
-from ega.vision_backends.stereo.dense import DenseDepth, dense_depth
+from ega.vision_backends.stereo.dense import DenseDepth, dense_depth, disparity_window
 from ega.vision_backends.stereo.extract import Primitives2D, extract_primitives
 from ega.vision_backends.stereo.idim import intrinsic_dimensionality
 from ega.vision_backends.stereo.match import Matches, match
@@ -157,7 +157,9 @@ class StereoBackend:
             timer.seconds[name] = timer.seconds.get(name, 0.0) + max(tl.seconds[name],
                                                                      tr.seconds[name])
         with timer.stage("match"):
-            matches = match(pl, pr, rect.focal, rect.baseline, p.match)
+            prior = (disparity_window(dense, left.shape[:2], p.match.prior_radius)
+                     if dense is not None and p.match.prior_radius > 0 else None)
+            matches = match(pl, pr, rect.focal, rect.baseline, p.match, prior)
         with timer.stage("reconstruct"):
             rec = reconstruct(rect.P1, rect.P2, pl, pr, matches, p.match.z_range, p.recon)
         with timer.stage("contours"):

@@ -1,0 +1,116 @@
+"""Edge primitives against a true disparity map (``ega.disparity``, ``ega perceive
+--truth-disparity``), and what the grain texture gives the dense matcher."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+
+import cv2
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from ega.disparity import errors_at, read_disparity
+from ega.errors import InputError
+
+
+def _write_pfm(path, image: np.ndarray) -> None:
+    h, w = image.shape
+    with open(path, "wb") as f:
+        f.write(b"Pf\n" + f"{w} {h}\n-1.0\n".encode())
+        f.write(np.ascontiguousarray(image[::-1], dtype="<f4").tobytes())
+
+
+def test_truth_files_read_alike(tmp_path) -> None:
+    truth = np.array([[10.0, 20.5, 0.0], [np.inf, 7.25, 3.0]], dtype=np.float32)
+    _write_pfm(tmp_path / "d.pfm", truth)
+    cv2.imwrite(str(tmp_path / "d.png"), np.rint(np.nan_to_num(truth, posinf=0) * 256)
+                .astype(np.uint16))
+    np.save(tmp_path / "d.npy", truth)
+    expected = np.where(np.isfinite(truth) & (truth > 0), truth, np.nan)
+    for name, scale in (("d.pfm", 1.0), ("d.png", 256.0), ("d.npy", 1.0)):
+        got = read_disparity(tmp_path / name, scale)
+        np.testing.assert_allclose(got, expected, equal_nan=True, atol=1 / 256)
+    (tmp_path / "d.txt").write_text("1 2 3")
+    with pytest.raises(InputError, match="expected .pfm, .png or .npy"):
+        read_disparity(tmp_path / "d.txt")
+    (tmp_path / "bad.pfm").write_bytes(b"P6\n1 1\n255\n")
+    with pytest.raises(InputError, match="header"):
+        read_disparity(tmp_path / "bad.pfm")
+
+
+def test_errors_at_nearest_pixel_and_best_of_3x3() -> None:
+    truth = np.full((5, 5), 10.0, dtype=np.float32)
+    truth[:, 3:] = 20.0  # a depth jump between columns 2 and 3
+    truth[0, 0] = np.nan
+    pixels = np.array([[1.0, 2.0], [2.0, 2.0], [1.0, 1.0], [0.0, 0.0], [9.0, 9.0]])
+    disparity = np.array([10.5, 19.8, 13.0, 10.0, 10.0])
+    e = errors_at(pixels, disparity, truth)
+    # (0, 0) has no truth and (9, 9) is outside: 3 of 5 counted
+    assert (e.count, e.total) == (3, 5)
+    assert e.within == pytest.approx(1 / 3)  # only 10.5 at (1, 2); 19.8 at a 10 pixel
+    # around: (0, 0) has truth beside it, so 4 count; 19.8 is right one pixel over
+    assert e.within_3x3 == pytest.approx(3 / 4)
+    assert e.median == pytest.approx(3.0)
+
+
+sim = pytest.importorskip("ega.sim")
+
+
+@pytest.fixture(scope="module")
+def rendered_pairs(tmp_path_factory) -> dict[str, object]:
+    """The default scene rendered textured and flat, with its exact disparity f·B/z."""
+    from ega.io.stereo_calibration import write_stereo_calibration
+
+    out = {}
+    for look in ("textured", "flat"):
+        try:
+            world = sim.build_world(dataclasses.replace(sim.load_scene("default"), look=look))
+            cap = world.capture()
+        except Exception as exc:  # no offscreen GL on this machine
+            pytest.skip(f"cannot render the simulated scene: {exc}")
+        world.close()
+        d = tmp_path_factory.mktemp(look)
+        cv2.imwrite(str(d / "left.png"), cap.left[:, :, ::-1])
+        cv2.imwrite(str(d / "right.png"), cap.right[:, :, ::-1])
+        write_stereo_calibration(d / "stereo.yml", cap.calibration)
+        f = cap.calibration.left.K[0, 0]
+        np.save(d / "disp.npy", (f * cap.calibration.baseline / cap.depth).astype(np.float32))
+        out[look] = d
+    return out
+
+
+def _perceive(d) -> dict:
+    from ega.cli import cli
+
+    result = CliRunner().invoke(cli, [
+        "perceive", "--left", str(d / "left.png"), "--right", str(d / "right.png"),
+        "--calib", str(d / "stereo.yml"), "--truth-disparity", str(d / "disp.npy"),
+        "--out", str(d / "p.json"), "--json"])
+    assert result.exit_code == 0, result.output
+    return json.loads(result.stdout)
+
+
+def test_primitives_match_the_true_disparity(rendered_pairs) -> None:
+    """Measured on the textured default scene: 99 % of the primitives within 1 px of the
+    truth at their 3×3 neighbourhood, median 0.13 px; OpenCV's SGBM at Canny edges 98 %."""
+    doc = _perceive(rendered_pairs["textured"])
+    ours, sgbm = doc["truth"]["primitives"], doc["truth"]["sgbm_canny"]
+    assert ours["count"] == doc["primitives"] >= 100
+    assert ours["within_3x3"] >= 0.9 and ours["median_3x3"] <= 0.3
+    assert sgbm["count"] > 500 and sgbm["within_3x3"] >= 0.9
+
+
+def test_grain_gives_the_dense_matcher_the_faces(rendered_pairs) -> None:
+    """Flat colours leave the faces to the row-gap fill; with the grain SGBM matches them
+    (measured: 3 % of the pixels have a depth flat, 70 % textured)."""
+    from ega.io.images import read_stereo_capture
+    from ega.vision_backends.stereo.pipeline import StereoBackend
+
+    cover = {}
+    for look, d in rendered_pairs.items():
+        cap = read_stereo_capture(d / "left.png", d / "right.png", d / "stereo.yml")
+        depth = StereoBackend().perceive(cap).surface.depth
+        cover[look] = float(np.isfinite(depth).mean())
+    assert cover["flat"] < 0.15 and cover["textured"] > 0.5
