@@ -114,3 +114,50 @@ def test_grain_gives_the_dense_matcher_the_faces(rendered_pairs) -> None:
         depth = StereoBackend().perceive(cap).surface.depth
         cover[look] = float(np.isfinite(depth).mean())
     assert cover["flat"] < 0.15 and cover["textured"] > 0.5
+
+
+def test_from_dense_puts_unmatched_edges_on_the_dense_surface() -> None:
+    """A left primitive on a plane at 1 m whose dense disparity is f·B/z takes that depth,
+    a direction along its image tangent, and is dropped across a depth jump."""
+    from ega.vision_backends.stereo.extract import Primitives2D
+    from ega.vision_backends.stereo.reconstruct import from_dense
+
+    f, B, z = 500.0, 0.1, 1.0
+    P1 = np.array([[f, 0, 320, 0], [0, f, 240, 0], [0, 0, 1, 0]], float)
+    n = 3
+    zeros3 = np.zeros((n, 3))
+    pl = Primitives2D(uv=np.array([[300.0, 200.0], [100.0, 100.0], [400.0, 300.0]]),
+                      theta=np.zeros(n), phase=np.zeros(n), amplitude=np.ones(n),
+                      idim=zeros3, color_left=zeros3, color_middle=zeros3, color_right=zeros3,
+                      color_confidence=zeros3, confidence=np.ones(n))
+    disparity = np.full((480, 640), f * B / z, np.float32)
+    spread = np.zeros_like(disparity)
+    spread[290:310, 390:410] = 5.0  # the third lies on a depth jump
+    rec = from_dense(P1, pl, np.arange(n), disparity, spread, f, B, (0.2, 5.0))
+    assert rec.source[:, 0].tolist() == [0, 1] and (rec.source[:, 1] == -1).all()
+    np.testing.assert_allclose(rec.position[:, 2], z)
+    np.testing.assert_allclose(rec.position[0], [(300 - 320) / f, (200 - 240) / f, 1.0])
+    np.testing.assert_allclose(rec.direction, [[1.0, 0.0, 0.0]] * 2, atol=1e-9)
+
+
+def test_dense_depth_fills_in_the_edges_the_matcher_leaves(rendered_pairs) -> None:
+    """Edges near the rows (which the edge matcher cannot match) and unresolved rivals take
+    the dense depth: more primitives at the same accuracy (measured on the textured default
+    scene: 124 → 154 primitives; 3×3 within 1 px 97.6 → 98.1 %)."""
+    from ega.disparity import primitive_disparity_errors
+    from ega.io.images import read_stereo_capture
+    from ega.vision_backends.stereo.params import parse_options
+    from ega.vision_backends.stereo.pipeline import StereoBackend
+
+    d = rendered_pairs["textured"]
+    cap = read_stereo_capture(d / "left.png", d / "right.png", d / "stereo.yml")
+    truth = read_disparity(d / "disp.npy")
+    stats = {}
+    for on in ("true", "false"):
+        backend = StereoBackend(parse_options(StereoBackend().params,
+                                              {"recon.from_dense": on}))
+        prims = backend.perceive(cap)
+        stats[on] = (len(prims), primitive_disparity_errors(prims, cap.calibration, truth))
+    assert stats["true"][0] >= 1.15 * stats["false"][0]
+    assert stats["true"][1].within_3x3 >= stats["false"][1].within_3x3 - 0.02
+    assert stats["true"][1].within_3x3 >= 0.9

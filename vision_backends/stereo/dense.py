@@ -57,6 +57,16 @@ class DenseDepth:
     scale: int
     disparity_range: tuple[int, int]
 
+    def full_disparity(self, shape: tuple[int, int]) -> F32:
+        """(H, W) disparity [px at full scale] on the full left grid (each matching-scale
+        pixel's value × ``scale`` over its scale² block; NaN = none)."""
+        s = self.scale
+        d = np.repeat(np.repeat(self.disparity * np.float32(s), s, axis=0), s, axis=1)
+        out = np.full(shape, np.nan, np.float32)
+        hh, ww = min(shape[0], d.shape[0]), min(shape[1], d.shape[1])
+        out[:hh, :ww] = d[:hh, :ww]
+        return out
+
     def surface(self) -> SeenSurface:
         """The depth as a :class:`SeenSurface` (``source="disparity"``)."""
         return SeenSurface(self.depth, self.camera, SOURCE)

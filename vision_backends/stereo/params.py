@@ -126,6 +126,21 @@ class ReconParams:
     (orientation error / σ_Θ) is 0.6–0.7, that of |N(0, 1)|, on the same scenes (the tail is
     heavier: corners, silhouettes and mismatches). σ_Θ feeds ``direction_sigma`` and hence the
     uncertainty-aware co-planarity rule."""
+    from_dense: bool = True
+    """Left primitives the edge matcher leaves unmatched (edges near the rows, where it cannot
+    work; rivals it could not tell apart) take their depth from the dense match where that is
+    unambiguous (:func:`~ega.vision_backends.stereo.reconstruct.from_dense`)."""
+    dense_spread: float = 1.0
+    """... where SGBM's disparities within ``match.prior_radius`` of the primitive span at most
+    this [px] (not across a depth jump)."""
+    dense_sigma: float = 0.25
+    """σ of SGBM's disparity [px] (its median error on the rendered textured scenes is
+    0.1–0.3 px), for the covariance of those primitives."""
+    dense_direction_sigma: float = math.radians(5.0)
+    """σ of their direction (from the depths ±``dense_step`` px along the edge) [rad]."""
+    dense_step: float = 4.0
+    """The direction of such a primitive: from the dense depths this far along its 2D tangent
+    on either side [px]."""
 
 
 @dataclass(frozen=True)
@@ -205,6 +220,14 @@ class DenseParams:
     (checked against the right disparities implied by the left winners — weak: on the
     simulated pairs it removed nothing) and, with ``right_matcher``, a second SGBM run from the
     right image. Negative disables both."""
+    jump_margin: int = 0
+    """Depth within this many pixels of a depth jump is dropped [px at the matching scale]:
+    SGBM's block carries the near side's disparity over the far side of a silhouette
+    ("fattening"), which would put a surface beside the object where a finger goes; 0 keeps
+    it."""
+    jump_threshold: float = 2.0
+    """A depth jump: SGBM's disparities within ``jump_margin`` differ by more than this [px at
+    the matching scale]."""
     right_matcher: bool = False
     """Run SGBM on the mirrored pair too for the full left–right check (twice the time). On
     the simulated scenes the texture mask already removes what it would; for real images

@@ -33,6 +33,8 @@ from ega.vision_backends.stereo.monogenic import monogenic
 from ega.vision_backends.stereo.params import StereoParams, parse_options
 from ega.vision_backends.stereo.reconstruct import (
     Primitives3D,
+    concatenate,
+    from_dense,
     reconstruct,
     refine_directions,
 )
@@ -162,6 +164,14 @@ class StereoBackend:
             matches = match(pl, pr, rect.focal, rect.baseline, p.match, prior)
         with timer.stage("reconstruct"):
             rec = reconstruct(rect.P1, rect.P2, pl, pr, matches, p.match.z_range, p.recon)
+            if prior is not None and p.recon.from_dense:
+                rest = np.setdiff1d(np.arange(len(pl)), rec.source[:, 0])
+                full = dense.full_disparity(left.shape[:2])
+                with np.errstate(invalid="ignore", over="ignore"):  # ±inf where SGBM found none
+                    spread = prior[1] - prior[0]
+                extra = from_dense(rect.P1, pl, rest, full, spread, rect.focal,
+                                   rect.baseline, p.match.z_range, p.recon)
+                rec = concatenate([rec, extra])
         with timer.stage("contours"):
             il = rec.source[:, 0]
             contours, links = link_contours(

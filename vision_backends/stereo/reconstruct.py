@@ -11,6 +11,7 @@ projects onto n_left = (sin θ_L, −cos θ_L), so ``color_left`` of the 3D prim
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -172,3 +173,65 @@ def reconstruct(P1: F64, P2: F64, pl: Primitives2D, pr: Primitives2D, matches: M
         position_cov=cov_x, direction_cov=cov_t, confidence=conf,
         source=np.column_stack([il, ir]).astype(np.int64),
     )
+
+
+def concatenate(parts: list[Primitives3D]) -> Primitives3D:
+    """One :class:`Primitives3D` of several, in order."""
+    names = [f.name for f in dataclasses.fields(Primitives3D)]
+    return Primitives3D(**{n: np.concatenate([getattr(p, n) for p in parts]) for n in names})
+
+
+def from_dense(P1: F64, pl: Primitives2D, left: NDArray[np.int64], disparity: NDArray,
+               spread: NDArray, focal: float, baseline: float, z_range: tuple[float, float],
+               params: ReconParams | None = None) -> Primitives3D:
+    """3D primitives of left primitives ``left`` whose depth comes from a dense match:
+    ``disparity`` (H, W) [px, full scale, NaN = none] and ``spread`` (H, W) the range of the
+    dense disparities around each pixel [px]. Kept where the disparity at the primitive is
+    measured and its neighbourhood spans at most ``params.dense_spread`` (no depth jump);
+    X = z K⁻¹ (u, v, 1) with z = f·B / d; Θ from the dense depths ±``dense_step`` px along the
+    2D tangent (fronto-parallel where those are missing), aligned with the left image
+    direction. ``source[:, 1]`` is −1 (no right primitive)."""
+    p = params or ReconParams()
+    h, w = disparity.shape
+    uv = pl.uv[left]
+    u = np.clip(np.rint(uv[:, 0]).astype(np.int64), 0, w - 1)
+    v = np.clip(np.rint(uv[:, 1]).astype(np.int64), 0, h - 1)
+    d = disparity[v, u]
+    ok = np.isfinite(d) & (d > 0) & (spread[v, u] <= p.dense_spread)
+    left, uv, d = left[ok], uv[ok], d[ok]
+    z = focal * baseline / d
+    keep = (z >= z_range[0]) & (z <= z_range[1])
+    left, uv, d, z = left[keep], uv[keep], d[keep], z[keep]
+    K_inv = np.linalg.inv(P1[:, :3])
+    rays = np.column_stack([uv, np.ones(len(uv))]) @ K_inv.T  # z = 1 on each ray
+    X = rays * z[:, None]
+    theta = pl.theta[left]
+    tangent = np.column_stack([np.cos(theta), np.sin(theta)])
+    ends = []
+    for sign in (-1.0, 1.0):
+        q = uv + sign * p.dense_step * tangent
+        qu = np.clip(np.rint(q[:, 0]).astype(np.int64), 0, w - 1)
+        qv = np.clip(np.rint(q[:, 1]).astype(np.int64), 0, h - 1)
+        dq = disparity[qv, qu]
+        zq = np.where(np.isfinite(dq) & (np.abs(dq - d) <= p.dense_spread), focal * baseline
+                      / np.where(dq > 0, dq, 1.0), z)  # a jump or a hole: the same depth
+        ends.append((np.column_stack([q, np.ones(len(q))]) @ K_inv.T) * zq[:, None])
+    t = ends[1] - ends[0]
+    t /= np.maximum(np.linalg.norm(t, axis=1, keepdims=True), 1e-12)
+    t = align_with_image(P1, X, t, theta)
+    r_hat = rays / np.linalg.norm(rays, axis=1, keepdims=True)
+    sigma_z = z * z / (focal * baseline) * p.dense_sigma
+    sigma_lat = z / focal * p.sigma_perpendicular
+    eye = np.eye(3)[None]
+    along = r_hat[:, :, None] * r_hat[:, None, :]
+    cov_x = (sigma_z / np.maximum(r_hat[:, 2], 1e-6))[:, None, None] ** 2 * along + \
+        (sigma_lat ** 2)[:, None, None] * (eye - along)
+    cov_t = p.dense_direction_sigma ** 2 * (eye - t[:, :, None] * t[:, None, :])
+    n = len(left)
+    return Primitives3D(
+        position=X, direction=t, phase=pl.phase[left].copy(),
+        color_left=pl.color_left[left], color_middle=pl.color_middle[left],
+        color_right=pl.color_right[left], color_confidence=pl.color_confidence[left],
+        position_cov=cov_x, direction_cov=cov_t, confidence=0.5 * pl.confidence[left],
+        source=np.column_stack([left, np.full(n, -1)]).astype(np.int64))
+
