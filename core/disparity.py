@@ -39,7 +39,8 @@ def _read_pfm(path: Path) -> F32:
             width, height = (int(x) for x in f.readline().split())
             scale = float(f.readline().strip())
         except ValueError:
-            raise InputError(str(path), "header", "expected 'width height' and a scale")
+            raise InputError(str(path), "header",
+                             "expected 'width height' and a scale") from None
         channels = 3 if kind == b"PF" else 1
         count = width * height * channels
         data = np.fromfile(f, dtype="<f4" if scale < 0 else ">f4", count=count)

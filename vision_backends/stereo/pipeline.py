@@ -164,7 +164,7 @@ class StereoBackend:
             matches = match(pl, pr, rect.focal, rect.baseline, p.match, prior)
         with timer.stage("reconstruct"):
             rec = reconstruct(rect.P1, rect.P2, pl, pr, matches, p.match.z_range, p.recon)
-            if prior is not None and p.recon.from_dense:
+            if prior is not None and dense is not None and p.recon.from_dense:
                 rest = np.setdiff1d(np.arange(len(pl)), rec.source[:, 0])
                 full = dense.full_disparity(left.shape[:2])
                 with np.errstate(invalid="ignore", over="ignore"):  # ±inf where SGBM found none
