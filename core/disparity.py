@@ -131,14 +131,10 @@ def errors_at(pixels: NDArray, disparity: NDArray, truth: NDArray) -> DisparityE
     v = np.clip(np.rint(np.nan_to_num(uv[:, 1])).astype(np.int64), 0, h - 1)
     inside = ok & (uv[:, 0] > -0.5) & (uv[:, 0] < w - 0.5) & (uv[:, 1] > -0.5) & \
         (uv[:, 1] < h - 0.5)
-    at = np.abs(disparity - truth[v, u])
-    around = np.full((n, 9), np.nan)
-    k = 0
-    for dv in (-1, 0, 1):
-        for du in (-1, 0, 1):
-            around[:, k] = np.abs(disparity - truth[np.clip(v + dv, 0, h - 1),
-                                                    np.clip(u + du, 0, w - 1)])
-            k += 1
+    around = np.column_stack([
+        np.abs(disparity - truth[np.clip(v + dv, 0, h - 1), np.clip(u + du, 0, w - 1)])
+        for dv in (-1, 0, 1) for du in (-1, 0, 1)])
+    at = around[:, 4]  # the pixel itself
     with np.errstate(all="ignore"):
         best = np.where(np.isfinite(around).any(axis=1), np.nanmin(
             np.where(np.isfinite(around), around, np.inf), axis=1), np.nan)

@@ -50,8 +50,11 @@ def geom_colours(model: mujoco.MjModel) -> FloatArray:
     use_mat = (matid >= 0) & default
     if use_mat.any():
         rgba[use_mat] = model.mat_rgba[matid[use_mat]]
-    for g in np.flatnonzero(matid >= 0):
-        rgba[g, :3] *= texture_mean(model, int(g))
+    textured = np.flatnonzero(matid >= 0)
+    means = {m: texture_mean(model, int(g))  # one per material, not per geom
+             for m, g in zip(matid[textured], textured, strict=True)}
+    for g in textured:
+        rgba[g, :3] *= means[matid[g]]
     return rgba
 
 

@@ -60,16 +60,22 @@ class DenseDepth:
     def full_disparity(self, shape: tuple[int, int]) -> F32:
         """(H, W) disparity [px at full scale] on the full left grid (each matching-scale
         pixel's value × ``scale`` over its scale² block; NaN = none)."""
-        s = self.scale
-        d = np.repeat(np.repeat(self.disparity * np.float32(s), s, axis=0), s, axis=1)
-        out = np.full(shape, np.nan, np.float32)
-        hh, ww = min(shape[0], d.shape[0]), min(shape[1], d.shape[1])
-        out[:hh, :ww] = d[:hh, :ww]
-        return out
+        return to_full_grid(self.disparity * np.float32(self.scale), self.scale, shape, np.nan)
 
     def surface(self) -> SeenSurface:
         """The depth as a :class:`SeenSurface` (``source="disparity"``)."""
         return SeenSurface(self.depth, self.camera, SOURCE)
+
+
+def to_full_grid(values: NDArray, scale: int, shape: tuple[int, int], fill: float) -> F32:
+    """(H, W) ``values`` of the matching scale repeated over each pixel's scale² block of the
+    full grid; ``fill`` where the matching grid (cut to a multiple of ``scale``) does not
+    reach."""
+    up = np.repeat(np.repeat(values, scale, axis=0), scale, axis=1)
+    out = np.full(shape, fill, np.float32)
+    hh, ww = min(shape[0], up.shape[0]), min(shape[1], up.shape[1])
+    out[:hh, :ww] = up[:hh, :ww]
+    return out
 
 
 def rectified_left_camera(rect: Rectification) -> CameraModel:
@@ -255,8 +261,7 @@ def dense_depth(left: NDArray[np.uint8], right: NDArray[np.uint8], rect: Rectifi
     kept = supported_disparity(disparity, textured, p)
     with np.errstate(divide="ignore", invalid="ignore"):
         z = (focal * baseline / (scale * kept)).astype(np.float32)
-    depth = np.full((height, width), np.nan, np.float32)
-    depth[:h * scale, :w * scale] = np.repeat(np.repeat(z, scale, axis=0), scale, axis=1)
+    depth = to_full_grid(z, scale, (height, width), np.nan)
     return DenseDepth(disparity, textured, depth, camera, scale, (d_min, n_disp))
 
 
@@ -268,16 +273,9 @@ def disparity_window(dense: DenseDepth, shape: tuple[int, int], radius: int
     An edge lies between its two sides' disparities — a silhouette has the near side's — so
     the window's range, not one pixel's value, is what it must agree with."""
     d = dense.disparity * np.float32(dense.scale)
-    h, w = shape
     k = cv2.getStructuringElement(cv2.MORPH_RECT, (2 * radius + 1, 2 * radius + 1))
     lo = cv2.erode(np.where(np.isfinite(d), d, np.inf).astype(np.float32), k)
     hi = cv2.dilate(np.where(np.isfinite(d), d, -np.inf).astype(np.float32), k)
-    size = (d.shape[1] * dense.scale, d.shape[0] * dense.scale)
-    lo = cv2.resize(lo, size, interpolation=cv2.INTER_NEAREST)
-    hi = cv2.resize(hi, size, interpolation=cv2.INTER_NEAREST)
-    out_lo = np.full((h, w), np.inf, np.float32)
-    out_hi = np.full((h, w), -np.inf, np.float32)
-    hh, ww = min(h, size[1]), min(w, size[0])
-    out_lo[:hh, :ww], out_hi[:hh, :ww] = lo[:hh, :ww], hi[:hh, :ww]
-    return out_lo, out_hi
+    return (to_full_grid(lo, dense.scale, shape, np.inf),
+            to_full_grid(hi, dense.scale, shape, -np.inf))
 
