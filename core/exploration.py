@@ -295,8 +295,7 @@ class Exploration:
                              placed=instance_names([o.name for o in world.objects]))
         self._replay_counts(memory, run_id, summary)
         caps = embodiment.capabilities
-        ega_params = EgaParams(max_aperture=caps.max_aperture, pinch_aperture=caps.pinch_aperture,
-                               ega_types=frozenset(caps.ega_types))
+        ega_params = EgaParams.for_hand(caps)
         filter_params = FilterParams(max_accepted=cfg.max_accepted,
                                      approach_distance=caps.approach_distance,
                                      planner=PlannerOptions(timeout=cfg.planner_timeout))

@@ -24,7 +24,7 @@ from numpy.typing import NDArray
 
 from ega.geometry.oppositions import Oppositions
 from ega.hookspecs import hookimpl
-from ega.params import ENCOMPASS_TILTS, EgaParams, RelationParams
+from ega.params import ENCOMPASS_LIFTS, ENCOMPASS_TILTS, EgaParams, RelationParams
 from ega.primitives import PrimitiveSet
 from ega.registry import Registry
 from ega.specs import Capture, RankerSpec, RankingContext
@@ -32,8 +32,8 @@ from ega.specs import Capture, RankerSpec, RankingContext
 GRASP_SOURCES: dict[str, str] = {
     "ega": "EGA 1–4 from co-planar, co-coloured contour pairs (options after ':', comma "
            "separated: middle = the paper's parents, the middle of each contour; rgb = the "
-           "paper's colour distance; upright = EGA 1 only along −n_p; the paper's: "
-           "ega:middle,rgb,upright)",
+           "paper's colour distance; upright = EGA 1 only along −n_p; deep = EGA 1 only with "
+           "the pads' middle at the edges; the paper's: ega:middle,rgb,upright,deep)",
     "antipodal": "antipodal point pairs on a point cloud (non-EGA baseline; "
                  "antipodal:left = depth image)",
 }
@@ -42,6 +42,8 @@ GRASP_SOURCES: dict[str, str] = {
 
 TILT_CHOICES: dict[str, tuple[float, ...]] = {"tilted": ENCOMPASS_TILTS, "upright": ()}
 """``ega`` options for :attr:`ega.params.EgaParams.encompass_tilts`."""
+LIFT_CHOICES: dict[str, tuple[float, ...]] = {"lifted": ENCOMPASS_LIFTS, "deep": ()}
+"""``ega`` options for :attr:`ega.params.EgaParams.encompass_lifts`."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -117,8 +119,10 @@ def make_grasp_source(value: str, embodiment: Any, ega_params: EgaParams,
     after ``:`` — the parents (``facing``, the default, or ``middle``;
     :attr:`ega.params.EgaParams.parents`), the colour model (``shading``, the default, or
     ``rgb``; :attr:`ega.params.RelationParams.colour_model`) and the EGA 1 approaches
-    (``tilted``, the default, or ``upright``; :attr:`ega.params.EgaParams.encompass_tilts`),
-    e.g. ``ega:middle,rgb,upright`` (the paper's) — or ``antipodal``, ``antipodal:left``."""
+    (``tilted``, the default, or ``upright``; :attr:`ega.params.EgaParams.encompass_tilts`)
+    and their depth (``lifted``, the default, or ``deep``;
+    :attr:`ega.params.EgaParams.encompass_lifts`), e.g. ``ega:middle,rgb,upright,deep`` (the
+    paper's) — or ``antipodal``, ``antipodal:left``."""
     from ega.errors import EgaError, UnknownNameError
 
     name, _, argument = value.partition(":")
@@ -134,8 +138,11 @@ def make_grasp_source(value: str, embodiment: Any, ega_params: EgaParams,
                 relation_params = replace(relation_params, colour_model=option)
             elif option in TILT_CHOICES:
                 ega_params = replace(ega_params, encompass_tilts=TILT_CHOICES[option])
+            elif option in LIFT_CHOICES:
+                ega_params = replace(ega_params, encompass_lifts=LIFT_CHOICES[option])
             else:
-                valid = ", ".join(map(repr, [*PARENT_CHOICES, *COLOUR_MODELS, *TILT_CHOICES]))
+                valid = ", ".join(map(repr, [*PARENT_CHOICES, *COLOUR_MODELS, *TILT_CHOICES,
+                                             *LIFT_CHOICES]))
                 raise EgaError(f"grasp source 'ega' takes options {valid} (comma separated), "
                                f"got {option!r}")
         return EgaSource(embodiment, ega_params, name=value, relation_params=relation_params)

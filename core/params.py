@@ -44,8 +44,10 @@ class RelationParams:
         return math.cos(self.coplanarity_max_angle)
 
 
-ENCOMPASS_TILTS = (math.radians(20.0), -math.radians(20.0))
+ENCOMPASS_TILTS = tuple(math.radians(a) for a in (20.0, -20.0, 40.0, -40.0))
 """The default :attr:`EgaParams.encompass_tilts` [rad]."""
+ENCOMPASS_LIFTS = (0.3, 0.6)
+"""The default :attr:`EgaParams.encompass_lifts` (fractions of the grasp depth)."""
 
 
 @dataclass(frozen=True)
@@ -58,10 +60,23 @@ class EgaParams:
     """Initial opening for the pinch grasps EGA 3 and 4 [m]."""
     encompass_clearance: float = 0.02
     """EGA 1 opens to min(d_p + this, d_max), so the fingers pass outside the edges [m]."""
+    encompass_min_clearance: float = 0.006
+    """EGA 1 needs d_p + this ≤ d_max [m]: with less, the fingers come down on the edges
+    themselves rather than beside them (a 66 mm chord of a bowl's rim in a 68 mm hand) and the
+    contact exemptions of the room and tool checks cannot tell it. 0: the paper's d_p < d_max."""
     orthogonality_max: float = 0.3
     """C of constraint (3): EGA 1 and 2 need |Θ_i·D| < C and |Θ_j·D| < C."""
     ega_types: frozenset[int] = frozenset({1, 2, 3, 4})
     """Which EGA types to generate."""
+    grasp_depth: float = 0.0
+    """The hand's distance from the fingertips back to the TCP along Z_TCP [m]
+    (:attr:`ega.specs.GraspCapabilities.grasp_depth`): the scale of ``encompass_lifts``."""
+    encompass_lifts: tuple[float, ...] = ENCOMPASS_LIFTS
+    """Extra EGA 1 per opposition (and per tilt) with the TCP drawn back along Z_TCP by each of
+    these fractions of ``grasp_depth``: a shallower grasp, the fingertips that much above the
+    edges' plane less deep, so they stay off the table under a low object and a neighbour's
+    side beside it, while the pads still span the edges. Empty (grasp source option
+    ``upright``): the paper's, the pads' middle at the edges."""
     encompass_tilts: tuple[float, ...] = ENCOMPASS_TILTS
     """Extra EGA 1 per opposition with the approach tilted by each of these angles about X_TCP
     (the closing axis) [rad]: the pads still face the two edges, the hand leans along them,
@@ -81,7 +96,19 @@ class EgaParams:
     """With ``facing`` parents: the least distance between two parents taken on one contour
     [m] (a short stretch gives one)."""
 
+    @classmethod
+    def for_hand(cls, capabilities: Any, **values: Any) -> EgaParams:
+        """The parameters for a hand's :class:`~ega.specs.GraspCapabilities` (its apertures,
+        EGA types and grasp depth), with ``values`` replaced."""
+        return cls(**{"max_aperture": capabilities.max_aperture,
+                      "pinch_aperture": capabilities.pinch_aperture,
+                      "ega_types": frozenset(capabilities.ega_types),
+                      "grasp_depth": capabilities.grasp_depth, **values})
+
     def __post_init__(self) -> None:
+        if not all(0.0 <= f < 1.0 for f in self.encompass_lifts):
+            raise ValueError(f"encompass_lifts are fractions of the grasp depth in [0, 1), got "
+                             f"{self.encompass_lifts}")
         if self.parents not in PARENT_CHOICES:
             from ega.errors import UnknownNameError
 

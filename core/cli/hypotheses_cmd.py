@@ -29,6 +29,8 @@ def hypotheses(
     as_json: bool,
 ) -> None:
     """Print the grasp hypotheses of primitives FILE (ega.primitives/1), best first."""
+    from dataclasses import replace
+
     import numpy as np
 
     from ega.hypotheses import generate
@@ -53,13 +55,11 @@ def hypotheses(
     hand = None
     if embodiment is not None:
         hand = get_plugin_manager().embodiments.get(embodiment).factory()
-        caps = hand.capabilities
-        params = EgaParams(max_aperture=caps.max_aperture, pinch_aperture=caps.pinch_aperture,
-                           ega_types=frozenset(caps.ega_types))
+        params = EgaParams.for_hand(hand.capabilities)
     if max_aperture is not None:
-        params = EgaParams(max_aperture=max_aperture, pinch_aperture=params.pinch_aperture)
+        params = replace(params, max_aperture=max_aperture)
     if pinch_aperture is not None:
-        params = EgaParams(**{**params.__dict__, "pinch_aperture": pinch_aperture})
+        params = replace(params, pinch_aperture=pinch_aperture)
     ranker_impl = make_ranker(ranker)
     result = generate(prims, ega_params=params, timer=timer)
     grasps = result.oppositions

@@ -91,9 +91,7 @@ def _params(hand: Any) -> Any:
 
     if hand is None:
         return EgaParams()
-    caps = hand.capabilities
-    return EgaParams(max_aperture=caps.max_aperture, pinch_aperture=caps.pinch_aperture,
-                     ega_types=frozenset(caps.ega_types))
+    return EgaParams.for_hand(hand.capabilities)
 
 
 def _show_file(viewer: Any, path: str, hand: Any) -> str:

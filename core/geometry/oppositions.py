@@ -147,15 +147,18 @@ def elementary_grasps(
         np.abs(rowdot(planes.theta_j, D)) < params.orthogonality_max
     )
     if 1 in params.ega_types:
-        fits = opposite & (d_p < params.max_aperture)
+        fits = opposite & (d_p < params.max_aperture) & (
+            d_p + params.encompass_min_clearance <= params.max_aperture)
         d = np.minimum(d_p + params.encompass_clearance, params.max_aperture)
-        out.append(
-            _build(planes, fits, planes.point, D, y_12, z_down, d, CLOSE, 1, ij, pair_contours)
-        )
-        for tilt in params.encompass_tilts:  # the approach leaned about X = D
-            z = np.cos(tilt) * z_down + np.sin(tilt) * y_12
-            out.append(_build(planes, fits, planes.point, D, np.cross(z, D), z, d, CLOSE, 1, ij,
-                              pair_contours))
+        # the paper's upright EGA 1 first, then leaned about X = D, then each drawn back
+        # along its own Z (shallower): a stable ranking keeps the deeper one first on a tie
+        lifts = params.encompass_lifts if params.grasp_depth > 0 else ()
+        for lift in (0.0, *lifts):
+            for tilt in (0.0, *params.encompass_tilts):
+                z = np.cos(tilt) * z_down + np.sin(tilt) * y_12
+                origin = planes.point - (lift * params.grasp_depth) * z
+                out.append(_build(planes, fits, origin, D, np.cross(z, D), z, d, CLOSE, 1, ij,
+                                  pair_contours))
     if 2 in params.ega_types:
         fits = opposite & (d_p <= params.max_aperture)
         out.append(

@@ -76,6 +76,40 @@ def test_tilted_ega1_lean_about_the_closing_axis_and_keep_the_pads_on_the_edges(
         assert angle == pytest.approx(0.0, abs=1e-9) or angle == pytest.approx(tilt)
 
 
+def test_lifted_ega1_draw_the_tcp_back_along_its_own_approach_by_a_fraction_of_the_depth():
+    prims = box_top(size=(0.05, 0.05), height=0.1)
+    tilt, depth = np.radians(20.0), 0.02
+    base = replace(PAPER, encompass_tilts=(tilt,), encompass_lifts=(), grasp_depth=depth)
+    deep = by_type(generate(prims, ega_params=base), 1)
+    lifted = by_type(generate(prims, ega_params=replace(base, encompass_lifts=(0.3, 0.6))), 1)
+    assert len(lifted) == 3 * len(deep)
+    np.testing.assert_array_equal(lifted.tcp[:len(deep)], deep.tcp)  # the deep ones first
+    for k, fraction in ((1, 0.3), (2, 0.6)):
+        part = lifted.take(np.arange(k * len(deep), (k + 1) * len(deep)))
+        np.testing.assert_allclose(part.tcp[:, :3, :3], deep.tcp[:, :3, :3], atol=1e-12)
+        back = np.einsum("nij,nj->ni", deep.tcp[:, :3, :3].transpose(0, 2, 1),
+                         part.position - deep.position)
+        np.testing.assert_allclose(back, [[0.0, 0.0, -fraction * depth]] * len(deep),
+                                   atol=1e-12)  # along −Z_TCP only, tilted ones too
+        np.testing.assert_array_equal(part.aperture, deep.aperture)
+    # without a hand (no grasp depth) nothing is lifted, and the fractions are checked
+    no_hand = replace(base, encompass_lifts=(0.3,), grasp_depth=0.0)
+    assert len(by_type(generate(prims, ega_params=no_hand), 1)) == len(
+        deep)
+    with pytest.raises(ValueError, match="fractions of the grasp depth"):
+        EgaParams(encompass_lifts=(1.0,))
+
+
+def test_params_for_a_hand_take_its_capabilities():
+    from ega.specs import GraspCapabilities
+
+    caps = GraspCapabilities(ega_types=frozenset({1, 3}), max_aperture=0.05,
+                             pinch_aperture=0.02, grasp_depth=0.015, approach_distance=0.1)
+    p = EgaParams.for_hand(caps, parents="middle")
+    assert (p.max_aperture, p.pinch_aperture, p.grasp_depth, p.ega_types, p.parents) == (
+        0.05, 0.02, 0.015, frozenset({1, 3}), "middle")
+
+
 def test_box_top_gives_ega3_and_ega4_on_each_parent():
     prims = box_top(size=(0.05, 0.05), height=0.1)
     hyps = generate(prims, ega_params=PAPER)
@@ -316,3 +350,16 @@ def test_short_contours_need_two_associations_per_primitive():
     # 2-primitive contours give at most 4; min_associations = 5 then asks for all 4
     prims = two_edges((0, 0, 0.1), (0.01, 0, 0.1), (0, 0.04, 0.1), (0.01, 0.04, 0.1))
     assert contour_relations(prims, RelationParams(min_associations=5)).similar.sum() == 1
+
+
+@pytest.mark.parametrize(("gap", "min_clearance", "expected"), [
+    (0.066, 0.006, 0),  # 1 mm per side: the fingers would land on the edges
+    (0.066, 0.0, 1),  # the paper's d_p < d_max
+    (0.060, 0.006, 1),  # 4 mm per side
+])
+def test_ega1_needs_room_beside_both_edges(gap, min_clearance, expected):
+    prims = two_edges((0, 0, 0.1), (0.06, 0, 0.1), (0, gap, 0.1), (0.06, gap, 0.1))
+    params = replace(ONE_FACING, encompass_min_clearance=min_clearance)
+    ega1 = by_type(generate(prims, ega_params=params), 1)
+    assert len(ega1) == expected
+    assert np.all(ega1.aperture <= params.max_aperture)
