@@ -99,7 +99,7 @@ def test_hypotheses_json_output(box_file):
     data = json.loads(result.stdout)
     jsonschema.validate(data, schema("ega.hypotheses-1"))
     assert data["counts"] == {"primitives": 40, "contours": 4, "contour_pairs": 6,
-                              "similar_pairs": 2, "hypotheses": 48}
+                              "similar_pairs": 2, "hypotheses": 60}
     scores = [h["score"] for h in data["hypotheses"]]
     assert scores == sorted(scores, reverse=True)
     best = data["hypotheses"][0]
@@ -138,7 +138,7 @@ def test_random_ranker_is_seeded(box_file):
 def test_text_output_is_a_table(box_file):
     result = CliRunner().invoke(cli, ["hypotheses", str(box_file), "--limit", "3"])
     assert result.exit_code == 0
-    assert "similar_pairs: 2" in result.stdout and "... 45 more" in result.stdout
+    assert "similar_pairs: 2" in result.stdout and "... 57 more" in result.stdout
 
 
 def test_help_is_fast():

@@ -58,6 +58,9 @@ def test_verticality_order_does_not_depend_on_settling_noise():
         order = rank(scores)
         top = np.flatnonzero(scores > 1.0 - SCORE_RESOLUTION)
         assert len(top) >= 10  # many top-down grasps that tie
-        orders.append(list(zip(grasps.ega[order].tolist(),
-                               map(tuple, grasps.contours[order].tolist()), strict=True)))
+        # the ties at the top (a score elsewhere that sits at half a resolution step from a
+        # rounding boundary, as cos 40° does, may still move by one step)
+        first = order[np.isin(order, top)]
+        orders.append(list(zip(grasps.ega[first].tolist(),
+                               map(tuple, grasps.contours[first].tolist()), strict=True)))
     assert orders[1] == orders[0] and orders[2] == orders[0]

@@ -59,8 +59,12 @@ def test_hypotheses_are_realised_on_the_embodiment():
     hyps = json.loads(res.output)["hypotheses"]
     assert {h["ega"] for h in hyps} == {1, 2, 3, 4}
     assert all(0.0 <= h["aperture"] <= 0.068 for h in hyps)
+    # the hand's grasp depth reaches the generator: each EGA 1 upright and leaned 4 ways, each
+    # at the full depth and drawn back twice
+    ega1 = sum(h["ega"] == 1 for h in hyps)
+    assert ega1 > 0 and ega1 % (5 * 3) == 0
     text = CliRunner().invoke(cli, ["hypotheses", str(EXAMPLE), "--embodiment",
                                     "rx60_parallel"])
-    assert text.exit_code == 0 and "hypotheses: 48" in text.output
+    assert text.exit_code == 0 and f"hypotheses: {len(hyps)}" in text.output
     bad = CliRunner().invoke(cli, ["hypotheses", str(EXAMPLE), "--embodiment", "nope"])
     assert bad.exit_code == 2 and "valid:" in bad.output
