@@ -33,7 +33,8 @@ GRASP_SOURCES: dict[str, str] = {
     "ega": "EGA 1–4 from co-planar, co-coloured contour pairs (options after ':', comma "
            "separated: middle = the paper's parents, the middle of each contour; rgb = the "
            "paper's colour distance; upright = EGA 1 only along −n_p; deep = EGA 1 only with "
-           "the pads' middle at the edges; the paper's: ega:middle,rgb,upright,deep)",
+           "the pads' middle at the edges; unrolled = no EGA 1 rolled on round bodies; the "
+           "paper's: ega:middle,rgb,upright,deep,unrolled)",
     "antipodal": "antipodal point pairs on a point cloud (non-EGA baseline; "
                  "antipodal:left = depth image)",
 }
@@ -44,6 +45,8 @@ TILT_CHOICES: dict[str, tuple[float, ...]] = {"tilted": ENCOMPASS_TILTS, "uprigh
 """``ega`` options for :attr:`ega.params.EgaParams.encompass_tilts`."""
 LIFT_CHOICES: dict[str, tuple[float, ...]] = {"lifted": ENCOMPASS_LIFTS, "deep": ()}
 """``ega`` options for :attr:`ega.params.EgaParams.encompass_lifts`."""
+ROLL_CHOICES: dict[str, bool] = {"rolled": True, "unrolled": False}
+"""``ega`` options for :attr:`ega.params.EgaParams.roll_round`."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -121,8 +124,10 @@ def make_grasp_source(value: str, embodiment: Any, ega_params: EgaParams,
     ``rgb``; :attr:`ega.params.RelationParams.colour_model`) and the EGA 1 approaches
     (``tilted``, the default, or ``upright``; :attr:`ega.params.EgaParams.encompass_tilts`)
     and their depth (``lifted``, the default, or ``deep``;
-    :attr:`ega.params.EgaParams.encompass_lifts`), e.g. ``ega:middle,rgb,upright,deep`` (the
-    paper's) — or ``antipodal``, ``antipodal:left``."""
+    :attr:`ega.params.EgaParams.encompass_lifts`) and on round bodies (``rolled``, the default,
+    or ``unrolled``; :attr:`ega.params.EgaParams.roll_round`), e.g.
+    ``ega:middle,rgb,upright,deep,unrolled`` (the paper's) — or ``antipodal``,
+    ``antipodal:left``."""
     from ega.errors import EgaError, UnknownNameError
 
     name, _, argument = value.partition(":")
@@ -140,9 +145,11 @@ def make_grasp_source(value: str, embodiment: Any, ega_params: EgaParams,
                 ega_params = replace(ega_params, encompass_tilts=TILT_CHOICES[option])
             elif option in LIFT_CHOICES:
                 ega_params = replace(ega_params, encompass_lifts=LIFT_CHOICES[option])
+            elif option in ROLL_CHOICES:
+                ega_params = replace(ega_params, roll_round=ROLL_CHOICES[option])
             else:
                 valid = ", ".join(map(repr, [*PARENT_CHOICES, *COLOUR_MODELS, *TILT_CHOICES,
-                                             *LIFT_CHOICES]))
+                                             *LIFT_CHOICES, *ROLL_CHOICES]))
                 raise EgaError(f"grasp source 'ega' takes options {valid} (comma separated), "
                                f"got {option!r}")
         return EgaSource(embodiment, ega_params, name=value, relation_params=relation_params)

@@ -8,6 +8,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import numpy as np
+from numpy.typing import NDArray
+
 from ega.geometry.contours import (
     ContourRelations,
     contour_relations,
@@ -18,6 +21,7 @@ from ega.geometry.oppositions import Oppositions, elementary_grasps
 from ega.geometry.plane import CommonPlanes, common_planes
 from ega.params import EgaParams, RelationParams
 from ega.primitives import PrimitiveSet
+from ega.surfaces import SeenSurface
 from ega.timing import StageTimer
 
 
@@ -43,6 +47,16 @@ class Hypotheses:
         }
 
 
+def on_round_body(planes: CommonPlanes, surface: SeenSurface, bulge: float
+                  ) -> NDArray[np.bool_]:
+    """(K,) the seen surface at each pair's middle P_p stands in front of the pair's plane,
+    towards the camera, by at least ``bulge`` × d_p/2 (see
+    :attr:`ega.params.EgaParams.round_bulge`); False where nothing was measured there."""
+    own, seen = surface.depth_at(planes.point)
+    with np.errstate(invalid="ignore"):
+        return np.asarray((own - seen) >= bulge * 0.5 * planes.distance, dtype=bool)
+
+
 def generate(
     prims: PrimitiveSet,
     relation_params: RelationParams | None = None,
@@ -66,5 +80,8 @@ def generate(
             similar = relations.pairs[rows].reshape(-1, 2)
         planes = common_planes(prims, pi, pj)
         pair_contours = similar[planes.pair_index]  # degenerate pairs were dropped
-        oppositions = elementary_grasps(planes, prims.position, pair_contours, ega_params)
+        round_pairs = (on_round_body(planes, prims.surface, ega_params.round_bulge)
+                       if ega_params.roll_round and prims.surface is not None else None)
+        oppositions = elementary_grasps(planes, prims.position, pair_contours, ega_params,
+                                        round_pairs)
     return Hypotheses(prims, relations, planes, oppositions, timer)

@@ -77,6 +77,18 @@ class EgaParams:
     edges' plane less deep, so they stay off the table under a low object and a neighbour's
     side beside it, while the pads still span the edges. Empty (grasp source option
     ``upright``): the paper's, the pads' middle at the edges."""
+    roll_round: bool = True
+    """Also make EGA 1 rolled about the edges' direction to approach from as far above as that
+    allows, for parent pairs on a *round* body (:attr:`round_bulge`): the silhouettes of a
+    lying bar or can span a plane facing the camera, so the paper's EGA 1 closes along a line
+    leaning towards the table; on a round cross-section every diameter is an opposition, and
+    the rolled one closes level across it. Needs the seen surface (the primitives'
+    ``surface``); off (grasp source option ``unrolled``): the paper's."""
+    round_bulge: float = 0.5
+    """A parent pair is on a round body when the seen surface at the pair's middle lies in
+    front of the pair's plane, towards the camera, by at least this fraction of d_p/2 (a
+    cylinder's silhouettes: its radius, 1; a flat face: 0; an opening between two rims:
+    negative)."""
     encompass_tilts: tuple[float, ...] = ENCOMPASS_TILTS
     """Extra EGA 1 per opposition with the approach tilted by each of these angles about X_TCP
     (the closing axis) [rad]: the pads still face the two edges, the hand leans along them,

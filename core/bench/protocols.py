@@ -34,7 +34,7 @@ VARIANTS: dict[str, tuple[str, str, str]] = {
     "ega+verticality": ("ega", "verticality", "surfaces"),
     "ega+random": ("ega", "random", "surfaces"),
     "antipodal": ("antipodal", "proposed", "surfaces"),
-    "paper": ("ega:middle,rgb,upright,deep", "verticality", "edges"),
+    "paper": ("ega:middle,rgb,upright,deep,unrolled", "verticality", "edges"),
 }
 """Variant name → (grasp source, ranker, planning world). ``paper`` is the paper's method as
 published: EGAs of the contours' middle primitives, co-colour by RGB distance, EGA 1 only

@@ -124,11 +124,32 @@ def _build(
     )
 
 
+ROLL_MIN_ANGLE = np.radians(10.0)
+"""A rolled EGA 1 is made only when it approaches at least this much more steeply than the
+paper's (otherwise it is the same grasp)."""
+ROLL_MIN_VERTICAL = 0.5
+"""... and when its approach leans at most 60° from straight down (cos)."""
+
+
+def rolled_frames(planes: CommonPlanes) -> tuple[NDArray, NDArray, NDArray, NDArray[np.bool_]]:
+    """X, Y, Z of the EGA 1 of each plane rolled about its edges' direction Y = (−n_p) × D so
+    that Z_TCP points as far down (−Z_W) as a rotation about Y allows, and (K,) where that
+    differs from the paper's EGA 1 by at least :data:`ROLL_MIN_ANGLE` and leans at most 60°."""
+    z_down = -planes.normal
+    y = normalize(np.cross(z_down, planes.direction), eps=1e-12)[0]
+    g = np.array([0.0, 0.0, -1.0])
+    z, ok = normalize(g - (y @ g)[:, None] * y, eps=1e-6)
+    x = np.cross(y, z)
+    steeper = np.arccos(np.clip(rowdot(z, z_down), -1.0, 1.0)) >= ROLL_MIN_ANGLE
+    return x, y, z, ok & steeper & (z @ g >= ROLL_MIN_VERTICAL)
+
+
 def elementary_grasps(
     planes: CommonPlanes,
     X: NDArray,
     pair_contours: NDArray,
     params: EgaParams,
+    round_pairs: NDArray[np.bool_] | None = None,
 ) -> Oppositions:
     """EGA 1–4 of every common plane, in the order EGA 1, 2, 3, 4.
 
@@ -137,6 +158,8 @@ def elementary_grasps(
         X: (N, 3) positions of all primitives [m] (to place EGA 3/4 on a parent).
         pair_contours: (K, 2) the contours of parents i and j.
         params: apertures, constraint (3), which types to make.
+        round_pairs: (K,) the pair lies on a round body (its EGA 1 is also rolled,
+            :attr:`~ega.params.EgaParams.roll_round`); None: none is.
     """
     n_p, D, d_p = planes.normal, planes.direction, planes.distance
     ij = np.stack([planes.i, planes.j], axis=1)
@@ -158,6 +181,15 @@ def elementary_grasps(
                 z = np.cos(tilt) * z_down + np.sin(tilt) * y_12
                 origin = planes.point - (lift * params.grasp_depth) * z
                 out.append(_build(planes, fits, origin, D, np.cross(z, D), z, d, CLOSE, 1, ij,
+                                  pair_contours))
+        if params.roll_round and round_pairs is not None:
+            # on a round cross-section every diameter opposes: the same centre and aperture,
+            # closing across the edges from as far above as a roll about them allows
+            rx, ry, rz, steeper = rolled_frames(planes)
+            rolled = fits & steeper & np.asarray(round_pairs, dtype=bool)
+            for lift in (0.0, *lifts):
+                origin = planes.point - (lift * params.grasp_depth) * rz
+                out.append(_build(planes, rolled, origin, rx, ry, rz, d, CLOSE, 1, ij,
                                   pair_contours))
     if 2 in params.ega_types:
         fits = opposite & (d_p <= params.max_aperture)

@@ -108,11 +108,12 @@ def test_ega_source_takes_the_parent_choice():
     assert source.ega_params.parents == "middle" and source.name == "ega:middle"
     assert make_grasp_source("ega", None, EgaParams()).ega_params.parents == "facing"
     with pytest.raises(EgaError, match="takes options 'facing', 'middle', 'rgb', 'shading', "
-                                       "'tilted', 'upright', 'lifted', 'deep'.*got 'edge'"):
+                                       "'tilted', 'upright', 'lifted', 'deep', 'rolled', "
+                                       "'unrolled'.*got 'edge'"):
         make_grasp_source("ega:edge", None, EgaParams())
-    paper = make_grasp_source("ega:middle,rgb,upright,deep", None, EgaParams())
+    paper = make_grasp_source("ega:middle,rgb,upright,deep,unrolled", None, EgaParams())
     assert paper.ega_params.parents == "middle" and paper.ega_params.encompass_tilts == ()
-    assert paper.ega_params.encompass_lifts == ()
+    assert paper.ega_params.encompass_lifts == () and not paper.ega_params.roll_round
     ours = make_grasp_source("ega", None, EgaParams()).ega_params
     assert len(ours.encompass_tilts) == 4 and len(ours.encompass_lifts) == 2
     assert paper.relation_params.colour_model == "rgb"
