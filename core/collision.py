@@ -87,7 +87,7 @@ class CollisionWorld:
                                      robot_ids)]
         else:
             local = pts
-        self.kept_cells = local
+        self.kept_cells: NDArray[np.float64] = local
         """(M, 3) the cells in the octree, in the robot's base frame [m]."""
         if like is not None and like.tree is not None:
             self.tree = like.tree
@@ -206,7 +206,7 @@ def _on_robot(kinematics: Kinematics, geom: pin.GeometryModel, data: pin.Data, q
     request.num_max_contacts = 100000
     request.security_margin = margin
     result = coal.CollisionResult()
-    hits = []
+    hits: list[NDArray[np.float64]] = []
     for g in robot_ids:
         M = gdata.oMg[g]
         result.clear()

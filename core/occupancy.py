@@ -174,8 +174,8 @@ def build_occupancy(surface: SeenSurface | None, region: ArrayLike,
         ijk, inside = grid.index(pts)
         ijk = ijk[inside]
         grid.state[ijk[:, 0], ijk[:, 1], ijk[:, 2]] = SURFACE
-    if faces is not None and len(faces):
-        f = np.asarray(faces, dtype=float).reshape(-1, 3)
+    f = np.zeros((0, 3)) if faces is None else np.asarray(faces, dtype=float).reshape(-1, 3)
+    if len(f):
         f = f[np.all(np.isfinite(f), axis=1)]
         f = f[~on_supports(f, supports, p.support_margin)]
         ijk, inside = grid.index(f)

@@ -158,7 +158,7 @@ def complex_scene(k: int, region: Workspace | None = None, redraw: int = 0) -> S
     floor, ws, n_floor = _complex_floor(objs, n_floor, ws, rng, _bounds(region))
     cx, cy = ws.center
     floor_top = top = max(p.z_range()[1] for p in floor) + 0.01
-    above = []
+    above: list[Placement] = []
     for i, obj in enumerate(objs[n_floor:]):
         xy = rng.uniform([cx - 0.08, cy - 0.1], [cx + 0.08, cy + 0.1])
         p = Placement(obj, (float(xy[0]), float(xy[1]), top),
