@@ -24,7 +24,7 @@ from ega.specs import Capture
 from ega.surfaces import SeenSurface
 from ega.timing import StageTimer
 from ega.vision_backends.oracle.chains import Chain, link_chains, split_by_turn, visible_runs
-from ega.vision_backends.oracle.colours import geom_colours, model_colour_image, side_colours
+from ega.vision_backends.oracle.colours import geom_rgba, model_colour_image, side_colours
 from ega.vision_backends.oracle.curves import CurveCollector, EdgeSamples
 from ega.vision_backends.oracle.meshes import MeshTopology, mesh_edges, mesh_topology
 from ega.vision_backends.oracle.noise import apply_noise
@@ -76,7 +76,7 @@ class _MeshCache:
 def seen_geoms(model: mujoco.MjModel, params: OracleParams) -> NDArray[np.int64]:
     """Geoms the camera can see: in ``params.geom_groups``, not fully transparent, and of a
     type with edges (planes and height fields have none the oracle models)."""
-    alpha = geom_colours(model)[:, 3]
+    alpha = geom_rgba(model)[:, 3]  # the texture leaves alpha alone
     groups = np.isin(model.geom_group, np.asarray(params.geom_groups))
     types = np.isin(model.geom_type, [GT.mjGEOM_BOX, GT.mjGEOM_CYLINDER, GT.mjGEOM_SPHERE,
                                       GT.mjGEOM_ELLIPSOID, GT.mjGEOM_CAPSULE, GT.mjGEOM_MESH])

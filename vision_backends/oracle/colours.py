@@ -40,16 +40,23 @@ def side_colours(image: FloatArray, uv: FloatArray, side_2d: FloatArray, offset:
     return left, middle, right
 
 
-def geom_colours(model: mujoco.MjModel) -> FloatArray:
-    """(ngeom, 4) RGBA of every geom as rendered without lighting: the geom's rgba, or its
-    material's when the geom has a material and the default rgba (MuJoCo's rule), times the
-    mean of the material's texture (the grain of :mod:`ega.sim.textures`)."""
+def geom_rgba(model: mujoco.MjModel) -> FloatArray:
+    """(ngeom, 4) RGBA of every geom before its texture: the geom's rgba, or its material's
+    when the geom has a material and the default rgba (MuJoCo's rule)."""
     rgba = np.array(model.geom_rgba, dtype=float)
     matid = np.asarray(model.geom_matid)
     default = np.all(np.isclose(model.geom_rgba, DEFAULT_RGBA), axis=1)
     use_mat = (matid >= 0) & default
     if use_mat.any():
         rgba[use_mat] = model.mat_rgba[matid[use_mat]]
+    return rgba
+
+
+def geom_colours(model: mujoco.MjModel) -> FloatArray:
+    """(ngeom, 4) RGBA of every geom as rendered without lighting: :func:`geom_rgba` times the
+    mean of the material's texture (the grain of :mod:`ega.sim.textures`)."""
+    rgba = geom_rgba(model)
+    matid = np.asarray(model.geom_matid)
     textured = np.flatnonzero(matid >= 0)
     means = {m: texture_mean(model, int(g))  # one per material, not per geom
              for m, g in zip(matid[textured], textured, strict=True)}
