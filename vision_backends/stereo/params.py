@@ -220,14 +220,6 @@ class DenseParams:
     (checked against the right disparities implied by the left winners — weak: on the
     simulated pairs it removed nothing) and, with ``right_matcher``, a second SGBM run from the
     right image. Negative disables both."""
-    jump_margin: int = 0
-    """Depth within this many pixels of a depth jump is dropped [px at the matching scale]:
-    SGBM's block carries the near side's disparity over the far side of a silhouette
-    ("fattening"), which would put a surface beside the object where a finger goes; 0 keeps
-    it."""
-    jump_threshold: float = 2.0
-    """A depth jump: SGBM's disparities within ``jump_margin`` differ by more than this [px at
-    the matching scale]."""
     right_matcher: bool = False
     """Run SGBM on the mirrored pair too for the full left–right check (twice the time). On
     the simulated scenes the texture mask already removes what it would; for real images
