@@ -48,6 +48,14 @@ def test_textured_world_is_grained_and_the_oracle_colours_follow() -> None:
     assert textured.model.geom_matid[gid] >= 0 and flat.model.geom_matid[gid] < 0
     c_tex, c_flat = geom_colours(textured.model)[gid, :3], geom_colours(flat.model)[gid, :3]
     np.testing.assert_allclose(c_tex, MEAN * c_flat, atol=0.01)
+    # the grain scales colour only: what the oracle counts as seen (alpha) does not change
+    from ega.vision_backends.oracle.backend import seen_geoms
+    from ega.vision_backends.oracle.params import OracleParams
+
+    np.testing.assert_array_equal(geom_colours(textured.model)[:, 3],
+                                  geom_colours(flat.model)[:, 3])
+    np.testing.assert_array_equal(seen_geoms(textured.model, OracleParams()),
+                                  seen_geoms(flat.model, OracleParams()))
     # the grain shows in the image: neighbouring floor pixels differ (flat: only shading)
     def roughness(world) -> float:
         cap = world.capture()
