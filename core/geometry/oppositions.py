@@ -131,12 +131,11 @@ ROLL_MIN_VERTICAL = 0.5
 """... and when its approach leans at most 60° from straight down (cos)."""
 
 
-def rolled_frames(planes: CommonPlanes) -> tuple[NDArray, NDArray, NDArray, NDArray[np.bool_]]:
-    """X, Y, Z of the EGA 1 of each plane rolled about its edges' direction Y = (−n_p) × D so
-    that Z_TCP points as far down (−Z_W) as a rotation about Y allows, and (K,) where that
-    differs from the paper's EGA 1 by at least :data:`ROLL_MIN_ANGLE` and leans at most 60°."""
-    z_down = -planes.normal
-    y = normalize(np.cross(z_down, planes.direction), eps=1e-12)[0]
+def rolled_frames(z_down: NDArray, y: NDArray
+                  ) -> tuple[NDArray, NDArray, NDArray, NDArray[np.bool_]]:
+    """X, Y, Z of the paper's EGA 1 (Z_TCP ``z_down`` = −n_p, Y_TCP ``y`` along the edges)
+    rolled about Y so that Z_TCP points as far down (−Z_W) as that allows, and (K,) where this
+    differs from the paper's by at least :data:`ROLL_MIN_ANGLE` and leans at most 60°."""
     g = np.array([0.0, 0.0, -1.0])
     z, ok = normalize(g - (y @ g)[:, None] * y, eps=1e-6)
     x = np.cross(y, z)
@@ -185,7 +184,7 @@ def elementary_grasps(
         if params.roll_round and round_pairs is not None:
             # on a round cross-section every diameter opposes: the same centre and aperture,
             # closing across the edges from as far above as a roll about them allows
-            rx, ry, rz, steeper = rolled_frames(planes)
+            rx, ry, rz, steeper = rolled_frames(z_down, y_12)
             rolled = fits & steeper & np.asarray(round_pairs, dtype=bool)
             for lift in (0.0, *lifts):
                 origin = planes.point - (lift * params.grasp_depth) * rz

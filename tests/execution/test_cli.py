@@ -59,10 +59,19 @@ def test_hypotheses_are_realised_on_the_embodiment():
     hyps = json.loads(res.output)["hypotheses"]
     assert {h["ega"] for h in hyps} == {1, 2, 3, 4}
     assert all(0.0 <= h["aperture"] <= 0.068 for h in hyps)
-    # the hand's grasp depth reaches the generator: each EGA 1 upright and leaned 4 ways, each
-    # at the full depth and drawn back twice
+    # the hand's grasp depth reaches the generator: every EGA 1 also drawn back twice
+    from dataclasses import replace
+
+    from ega.hypotheses import generate
+    from ega.io.primitives_file import read_primitives
+    from ega.params import EgaParams
+    from ega.plugins import get_plugin_manager
+
+    caps = get_plugin_manager().embodiments.get("rx60_parallel").factory().capabilities
+    deep = generate(read_primitives(EXAMPLE),
+                    ega_params=replace(EgaParams.for_hand(caps), encompass_lifts=())).oppositions
     ega1 = sum(h["ega"] == 1 for h in hyps)
-    assert ega1 > 0 and ega1 % (5 * 3) == 0
+    assert ega1 == 3 * int((deep.ega == 1).sum()) > 0
     text = CliRunner().invoke(cli, ["hypotheses", str(EXAMPLE), "--embodiment",
                                     "rx60_parallel"])
     assert text.exit_code == 0 and f"hypotheses: {len(hyps)}" in text.output
