@@ -30,7 +30,8 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "bench": ("ega.cli.bench_cmd", "Benchmarks: single, complex, pile, packed, learning."),
     "calibrate": ("ega.cli.calibrate_cmd", "Stereo calibration from chessboard image pairs."),
     "perceive": ("ega.cli.perceive_cmd", "3D edge primitives of a scene, to a primitives file."),
-    "objects": ("ega.cli.scene_cmd", "List the built-in simulated objects."),
+    "objects": ("ega.cli.objects_cmd", "List the built-in simulated objects; check user meshes "
+                "(objects import)."),
     "scene": ("ega.cli.scene_cmd", "Show or render a simulated scene (file or preset)."),
     "view": ("ega.cli.view_cmd", "Scene, primitives and hypotheses in meshcat (HTML or live)."),
 }

@@ -1,4 +1,4 @@
-"""``ega objects`` and ``ega scene show|render``: the simulated world from the command line."""
+"""``ega scene show|render``: the simulated world from the command line."""
 
 from __future__ import annotations
 
@@ -12,29 +12,6 @@ from ega.cli.base import echo_json
 
 SPEC_HELP = "a scene file (.toml) or a preset: default, single:<object>[@K], clutter:<N>, " \
     "complex-1..5, pile[:K], packed[:K]"
-
-
-@click.command()
-@click.option("--json", "as_json", is_flag=True, help="Print JSON.")
-def objects(as_json: bool) -> None:
-    """List the built-in object library: name, mass, size, colour, description."""
-    from ega.sim import library
-
-    rows = []
-    for name in library.names():
-        o = library.get(name)
-        rows.append({"name": name, "mass": o.mass, "size": [round(float(s), 4) for s in o.size],
-                     "color": list(o.color), "friction": o.friction, "pieces": len(o.pieces),
-                     "description": o.description})
-    if as_json:
-        echo_json({"format": "ega.objects/1", "objects": rows})
-        return
-    click.echo(f"{'name':<12} {'mass':>7}  {'size x*y*z [mm]':<17} {'colour':<17} description")
-    for r in rows:
-        size = "x".join(f"{1000 * s:.0f}" for s in r["size"])
-        colour = ",".join(f"{c:.2f}" for c in r["color"])
-        click.echo(f"{r['name']:<12} {r['mass']:>5.2f}kg  {size:<17} {colour:<17} "
-                   f"{r['description']}")
 
 
 @click.group()

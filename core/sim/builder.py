@@ -22,7 +22,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ega.errors import UnknownNameError
-from ega.sim.objects import ObjectDef, matrix_to_quat
+from ega.sim.objects import COLLISION_GROUP, ObjectDef, Piece, matrix_to_quat
 from ega.sim.scene import Placement, Scene
 from ega.sim.textures import LOOKS, add_grain_material
 
@@ -190,16 +190,19 @@ def add_object(spec: mujoco.MjSpec, index: int, placement: Placement,
     body.add_freejoint(name=f"{name}_free")
     rgba = [*obj.color, 1.0]
     friction = [obj.friction, TORSIONAL_FRICTION, ROLLING_FRICTION]
+    for k, piece in enumerate(obj.visual):  # drawn and seen, never colliding, no mass
+        mesh = _add_mesh(spec, f"{name}_v{k}_mesh", piece)
+        body.add_geom(name=f"{name}_v{k}", type=mujoco.mjtGeom.mjGEOM_MESH, meshname=mesh.name,
+                      contype=0, conaffinity=0, group=0, density=0.0, mass=0.0, rgba=rgba,
+                      material=material)
+    hidden = {"group": COLLISION_GROUP} if obj.visual else {}
     for k, (piece, mass) in enumerate(zip(obj.pieces, obj.piece_masses(), strict=True)):
         gname = f"{name}_g{k}"
         if piece.kind == "mesh":
-            mesh = spec.add_mesh(name=f"{gname}_mesh")
-            mesh.uservert = np.asarray(piece.vertices, float).reshape(-1).tolist()
-            mesh.userface = np.asarray(piece.faces, int).reshape(-1).tolist()
-            mesh.inertia = mujoco.mjtMeshInertia.mjMESH_INERTIA_CONVEX
+            mesh = _add_mesh(spec, f"{gname}_mesh", piece)
             body.add_geom(name=gname, type=mujoco.mjtGeom.mjGEOM_MESH, meshname=mesh.name,
                           mass=mass, rgba=rgba, friction=friction, condim=4, material=material,
-                          solref=list(OBJECT_SOLREF), solimp=list(OBJECT_SOLIMP))
+                          solref=list(OBJECT_SOLREF), solimp=list(OBJECT_SOLIMP), **hidden)
             continue
         gtype = {"box": mujoco.mjtGeom.mjGEOM_BOX, "cylinder": mujoco.mjtGeom.mjGEOM_CYLINDER,
                  "sphere": mujoco.mjtGeom.mjGEOM_SPHERE,
@@ -207,5 +210,14 @@ def add_object(spec: mujoco.MjSpec, index: int, placement: Placement,
         size = list(piece.size) + [0.0] * (3 - len(piece.size))
         body.add_geom(name=gname, type=gtype, size=size, pos=list(piece.pos),
                       quat=list(piece.quat), mass=mass, rgba=rgba, friction=friction, condim=4,
-                      material=material, solref=list(OBJECT_SOLREF), solimp=list(OBJECT_SOLIMP))
+                      material=material, solref=list(OBJECT_SOLREF), solimp=list(OBJECT_SOLIMP),
+                      **hidden)
     return body
+
+
+def _add_mesh(spec: mujoco.MjSpec, name: str, piece: Piece) -> mujoco.MjsMesh:
+    mesh = spec.add_mesh(name=name)
+    mesh.uservert = np.asarray(piece.vertices, float).reshape(-1).tolist()
+    mesh.userface = np.asarray(piece.faces, int).reshape(-1).tolist()
+    mesh.inertia = mujoco.mjtMeshInertia.mjMESH_INERTIA_CONVEX
+    return mesh

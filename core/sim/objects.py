@@ -19,6 +19,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 PieceKind = Literal["box", "cylinder", "sphere", "capsule", "mesh"]
+COLLISION_GROUP = 3
+"""MuJoCo geom group of collision-only pieces (not rendered by default, not seen by the
+oracle, whose groups are 0–2)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -86,6 +89,10 @@ class ObjectDef:
         friction: sliding friction coefficient.
         color: RGB in [0, 1].
         description: one line.
+        tags: free-form labels (``hollow``, ``mesh``, ...).
+        visual: whole meshes drawn instead of the pieces (a decomposed user mesh): when set,
+            the pieces only collide (hidden, geom group :data:`COLLISION_GROUP`) and these
+            are rendered and seen by the oracle, without colliding or mass.
     """
 
     name: str
@@ -95,6 +102,7 @@ class ObjectDef:
     color: tuple[float, float, float] = (0.5, 0.5, 0.5)
     description: str = ""
     tags: frozenset[str] = field(default_factory=frozenset)
+    visual: tuple[Piece, ...] = ()
 
     @cached_property
     def hull_points(self) -> NDArray[np.float64]:

@@ -13,6 +13,7 @@ import numpy as np
 from ega.errors import InputError
 from ega.io.jsonio import finite_number
 from ega.sim import library
+from ega.sim.decompose import DecomposeParams
 from ega.sim.meshes import mesh_object
 from ega.sim.objects import ObjectDef
 from ega.sim.placing import PlacementError, place_growing
@@ -21,7 +22,9 @@ from ega.sim.scene import Placement, Scene, TableConfig, Workspace
 from ega.sim.textures import LOOKS
 
 TOP_KEYS = {"seed", "object", "random", "table", "camera", "workspace", "look"}
-OBJECT_KEYS = {"library", "mesh", "name", "position", "rpy", "scale", "color", "mass", "friction"}
+OBJECT_KEYS = {"library", "mesh", "name", "position", "rpy", "scale", "color", "mass", "friction",
+               "decompose"}
+DECOMPOSE_KEYS = {"threshold", "max_pieces", "resolution"}
 RANDOM_KEYS = {"count", "from", "mass", "scale"}
 TABLE_KEYS = {"center", "size", "height", "color"}
 CAMERA_KEYS = {"position", "look_at", "up", "width", "height", "focal", "baseline"}
@@ -126,8 +129,9 @@ def _object(source: str, base: Path, i: int, entry: Any) -> Placement:
     friction = r.number("friction", positive=True, within=FRICTION) if "friction" in t else None
     color = r.vector("color", (3,), unit=True) if "color" in t else None
     if "library" in t:
-        if "scale" in t:
-            r.fail("scale", "only for meshes")
+        for key in ("scale", "decompose"):
+            if key in t:
+                r.fail(key, "only for meshes")
         name = t["library"]
         if not isinstance(name, str) or name not in library.BUILDERS:
             r.fail("library", f"unknown library object {name!r}; valid: "
@@ -146,7 +150,7 @@ def _object(source: str, base: Path, i: int, entry: Any) -> Placement:
                                                            within=SCALE),
                           mass=mass or 0.1, friction=friction or 0.8,
                           color=color or (0.5, 0.5, 0.5), name=t.get("name"), source=source,
-                          entry=r.entry)
+                          entry=r.entry, decompose=decompose_params(source, r.entry, t))
     pos = r.vector("position", (2, 3), within=PLACE)
     if len(pos) == 2:
         pos = (*pos, 0.0)
@@ -154,6 +158,32 @@ def _object(source: str, base: Path, i: int, entry: Any) -> Placement:
         r.fail("position", "expected z in [0, 2] m (height above the surface)")
     rpy = r.vector("rpy", (3,), (0.0, 0.0, 0.0))
     return Placement(obj, pos, rpy, r.entry)  # type: ignore[arg-type]
+
+
+THRESHOLD = (0.01, 1.0, "")
+MAX_PIECES = 256
+RESOLUTION = (100, 20000)
+
+
+def decompose_params(source: str, entry: str, t: dict[str, Any]) -> DecomposeParams | None:
+    """The ``decompose`` field: ``true`` or absent (the defaults), ``false`` (one convex hull
+    per part) or a table of :class:`DecomposeParams` fields."""
+    value = t.get("decompose", True)
+    if isinstance(value, bool):
+        return DecomposeParams() if value else None
+    if not isinstance(value, dict):
+        raise InputError(source, f"{entry}.decompose", "expected true, false or a table "
+                         "{ threshold = ..., max_pieces = ..., resolution = ... }")
+    r = _Reader(source, f"{entry}.decompose", value, DECOMPOSE_KEYS)
+    d = DecomposeParams()
+    threshold = r.number("threshold", d.threshold, positive=True, within=THRESHOLD)
+    ints = {}
+    for key, lo, hi in (("max_pieces", 1, MAX_PIECES), ("resolution", *RESOLUTION)):
+        v = value.get(key, getattr(d, key))
+        if not isinstance(v, int) or isinstance(v, bool) or not lo <= v <= hi:
+            r.fail(key, f"expected an integer in [{lo}, {hi}], got {v!r}")
+        ints[key] = v
+    return DecomposeParams(threshold, ints["max_pieces"], ints["resolution"])
 
 
 def _random(source: str, base: Path, table: Any, workspace: Workspace,

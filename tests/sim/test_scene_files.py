@@ -198,5 +198,5 @@ def test_an_obj_mug_with_a_handle_splits_into_its_parts(tmp_path):
     handle.apply_translation((0.05, 0.0, 0.0))
     path = tmp_path / "mug.obj"
     trimesh.util.concatenate([cup, handle]).export(path)
-    obj = mesh_object(path)
+    obj = mesh_object(path, decompose=None)  # one convex hull per part
     assert len(obj.pieces) == 2
