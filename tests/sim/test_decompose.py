@@ -218,3 +218,24 @@ def test_objects_import_fails_with_one_line_on_a_broken_file(tmp_path):
     assert len(lines) == 1 and lines[0].startswith("ega: error: ") and "broken.stl" in lines[0]
     res = CliRunner().invoke(cli, ["objects", "import", str(broken), "--color", "2,0,0"])
     assert res.exit_code == 2 and "--color" in res.output
+
+
+def test_the_oracle_sees_the_whole_mesh_not_the_pieces(mug_stl):
+    """The oracle reads the drawn geoms (groups 0-2): the visual mesh, whose inner rim is an
+    edge; the hidden collision pieces add no edges of their own (their cuts)."""
+    from ega.vision_backends.oracle import OracleParams, make_backend
+
+    mug = mesh_object(mug_stl, mass=0.3, decompose=FAST)
+    world = build_world(Scene("mug", placements=(Placement(mug, (0.5, 0.0, 0.0)),)))
+    try:
+        prims = make_backend(OracleParams()).perceive(world.capture())
+        T = np.linalg.inv(world.objects[0].pose())
+        local = prims.position @ T[:3, :3].T + T[:3, 3]
+        whole = trimesh.Trimesh(mug.visual[0].vertices, mug.visual[0].faces)
+        _, dist, _ = trimesh.proximity.closest_point_naive(whole, local[local[:, 2] > 0.005])
+        assert len(dist) > 50 and np.quantile(dist, 0.95) < 0.003  # on the whole mesh
+        radial = np.hypot(local[:, 0] - AXIS_X, local[:, 1])
+        inner = np.abs(radial - (solids.MUG_RADIUS - solids.MUG_WALL)) < 0.003
+        assert (inner & (np.abs(local[:, 2] - solids.MUG_HEIGHT) < 0.003)).sum() >= 5
+    finally:
+        world.close()
