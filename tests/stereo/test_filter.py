@@ -103,3 +103,26 @@ def test_idim_marks_edges_not_flat_or_corners() -> None:
     on_edge = np.minimum(np.minimum(np.abs(xs - 29.5), np.abs(xs - 69.5)),
                          np.minimum(np.abs(ys - 29.5), np.abs(ys - 69.5)))
     assert len(xs) > 100 and on_edge.max() <= 1.0
+
+
+def test_rgb_channels_see_an_edge_of_equal_luminance() -> None:
+    """Green beside grey of the same luminance: no edge for the paper's luminance filter, a full
+    one for ``channels = rgb``; on a grey image the two modes agree."""
+    from ega.vision_backends.stereo.monogenic import luminance
+    from ega.vision_backends.stereo.params import FilterParams
+
+    green = np.array([60.0, 180.0, 90.0])
+    grey = np.full(3, float(luminance(green[None, None])[0, 0]))
+    img = np.empty((64, 64, 3))
+    img[:, :32], img[:, 32:] = grey, green
+    lum = monogenic(img.astype(np.uint8), FilterParams(channels="luminance"))
+    rgb = monogenic(img.astype(np.uint8), FilterParams(channels="rgb"))
+    row = slice(24, 40)
+    assert lum.amplitude[32, row].max() < 1.0  # rounding to uint8 leaves < 1 grey level
+    assert rgb.amplitude[32, row].max() > 20.0  # the green channel steps by more than 40
+    assert np.argmax(rgb.amplitude[32, row]) + 24 in (31, 32)
+    assert rgb.normal[32, 31] == pytest.approx(0.0, abs=1e-3)
+    flat = np.repeat(rotated_step(30.0)[..., None], 3, axis=2).astype(np.uint8)
+    a, b = (monogenic(flat, FilterParams(channels=c)) for c in ("luminance", "rgb"))
+    for name in ("even", "h1", "h2", "amplitude"):
+        np.testing.assert_allclose(getattr(a, name), getattr(b, name), atol=1e-3)

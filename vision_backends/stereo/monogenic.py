@@ -108,7 +108,24 @@ def monogenic(image: NDArray, params: FilterParams | None = None) -> Monogenic:
     ``set_workers`` context; 1 by default).
     """
     p = params or FilterParams()
-    img = luminance(image)
+    img = np.asarray(image)
+    if p.channels == "rgb" and img.ndim == 3:
+        return _strongest(tuple(_monogenic(img[..., c].astype(np.float32), p)
+                                for c in range(3)))
+    return _assemble(*_monogenic(luminance(img), p))
+
+
+def _strongest(channels: tuple[tuple[F32, F32, F32], ...]) -> Monogenic:
+    """The monogenic signal of the channel with the largest amplitude at each pixel."""
+    amp = np.stack([np.sqrt(f * f + h1 * h1 + h2 * h2) for f, h1, h2 in channels])
+    best = np.argmax(amp, axis=0)[None]
+    f, h1, h2 = (np.take_along_axis(np.stack([c[k] for c in channels]), best, 0)[0]
+                 for k in range(3))
+    return _assemble(f, h1, h2)
+
+
+def _monogenic(img: F32, p: FilterParams) -> tuple[F32, F32, F32]:
+    """(even, h₁, h₂) of one grey float32 image."""
     h, w = img.shape
     pad = int(p.pad)
     rows, cols = sfft.next_fast_len(h + 2 * pad), sfft.next_fast_len(w + 2 * pad)
@@ -120,6 +137,11 @@ def monogenic(image: NDArray, params: FilterParams | None = None) -> Monogenic:
     f, h1, h2 = (np.ascontiguousarray(sfft.irfft2(spectrum * k, s=(rows, cols))[crop],
                                       dtype=np.float32)
                  for k in (band, riesz_u, riesz_v))
+    return f, h1, h2
+
+
+def _assemble(f: F32, h1: F32, h2: F32) -> Monogenic:
+    """Amplitude, normal and phase of the responses (see :class:`Monogenic`)."""
     amplitude = np.sqrt(f * f + h1 * h1 + h2 * h2)
     normal = np.arctan2(h2, h1)  # mod π below; np.mod is ~10× slower than this
     np.add(normal, np.float32(np.pi), out=normal, where=normal < 0)

@@ -30,6 +30,10 @@ class FilterParams:
     """Wavelength ratio between successive scales."""
     pad: int = 16
     """Mirror padding on each side before the FFT, against wrap-around artefacts [px]."""
+    channels: str = "rgb"
+    """What is filtered: ``luminance`` (Y = 0.299 R + 0.587 G + 0.114 B, the paper's) or
+    ``rgb`` (each colour channel, keeping at every pixel the channel with the largest
+    amplitude, so an edge between two colours of equal luminance is an edge too)."""
 
 
 @dataclass(frozen=True)
@@ -141,6 +145,22 @@ class ReconParams:
     dense_step: float = 4.0
     """The direction of such a primitive: from the dense depths this far along its 2D tangent
     on either side [px]."""
+    near_side: bool = True
+    """Left primitives still unmatched at a depth jump (where the dense disparities around them
+    span more than ``dense_spread``) are matched with a window on their near side only
+    (:mod:`~ega.vision_backends.stereo.occluding`); false: they are dropped."""
+    near_side_min_score: float = 0.9
+    """... and kept when the window's ZNCC reaches this [-]."""
+    near_side_length: int = 4
+    """Half length of the window along the edge [px]."""
+    near_side_depth: int = 6
+    """Depth of the window from the edge into the near side [px]."""
+    near_side_offset: float = 4.0
+    """The near side is the one whose dense disparity this far off the edge is larger [px]."""
+    near_side_step: float = 0.25
+    """Disparity step of the search [px]."""
+    near_side_tolerance: float = 1.5
+    """The search spans the dense window's disparities widened by this on both ends [px]."""
 
 
 @dataclass(frozen=True)
@@ -158,8 +178,11 @@ class GroupParams:
     position_tolerance: float = 1.0
     """Chord angles a_i, a_j are shrunk towards 0 by atan(tol / d), allowing for the sub-pixel
     position noise of each primitive (about ±0.5 px on aliased edges) [px]."""
-    min_affinity: float = 0.5
-    """τ_g: link when the affinity G·M ≥ τ_g (and the link is the mutual best on each side)."""
+    min_affinity: float = 0.35
+    """τ_g: link when the affinity G·M ≥ τ_g (and the link is the mutual best on each side).
+    The notes give 0.5; on textured surfaces the sides' colours vary along an edge, which
+    lowers M: with 0.35 the stereo pile (seed 3, 20 rounds) removed 73 % of the objects
+    instead of 65 % (docs/stereo.md, "Edges in clutter")."""
     min_length: int = 3
     """Contours shorter than this many primitives are dropped (their primitives are kept)."""
     max_3d_distance_factor: float = 3.0
@@ -278,6 +301,10 @@ _BOOLEANS = {"true": True, "yes": True, "on": True, "1": True,
              "false": False, "no": False, "off": False, "0": False}
 
 
+_CHOICES = {"filter.channels": ("luminance", "rgb")}
+"""The valid values of the string parameters."""
+
+
 def _parse_value(key: str, kind: str, text: str) -> Any:
     def number(item: str) -> float:
         item = item.strip()
@@ -294,6 +321,12 @@ def _parse_value(key: str, kind: str, text: str) -> Any:
             return _BOOLEANS[word]
         if kind.startswith("tuple"):
             return tuple(number(x) for x in text.split(","))
+        if kind.startswith("str"):
+            word = text.strip().lower()
+            if word not in _CHOICES.get(key, (word,)):
+                raise InputError("--option", key, f"expected one of "
+                                 f"{', '.join(_CHOICES[key])}, got {text!r}")
+            return word
         if kind.startswith("int"):
             return int(text)
         return number(text)

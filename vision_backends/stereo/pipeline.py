@@ -30,9 +30,11 @@ from ega.vision_backends.stereo.extract import Primitives2D, extract_primitives
 from ega.vision_backends.stereo.idim import intrinsic_dimensionality
 from ega.vision_backends.stereo.match import Matches, match
 from ega.vision_backends.stereo.monogenic import monogenic
+from ega.vision_backends.stereo.occluding import near_side_disparity
 from ega.vision_backends.stereo.params import StereoParams, parse_options
 from ega.vision_backends.stereo.reconstruct import (
     Primitives3D,
+    at_disparities,
     concatenate,
     from_dense,
     reconstruct,
@@ -69,6 +71,28 @@ class StereoResult:
     rectification: Rectification
     seconds: dict[str, float]
     dense: DenseDepth | None = None
+
+
+def _near_side(rect: Rectification, pl: Primitives2D, left: NDArray[np.uint8],
+               right: NDArray[np.uint8], rec: Primitives3D, full: NDArray,
+               prior: tuple[NDArray, NDArray], p: StereoParams) -> Primitives3D:
+    """The left primitives still without a depth that sit at a depth jump, matched on their
+    near side (:mod:`~ega.vision_backends.stereo.occluding`)."""
+    r = p.recon
+    rest = np.setdiff1d(np.arange(len(pl)), rec.source[:, 0])
+    h, w = full.shape
+    u = np.clip(np.rint(pl.uv[rest, 0]).astype(np.int64), 0, w - 1)
+    v = np.clip(np.rint(pl.uv[rest, 1]).astype(np.int64), 0, h - 1)
+    low, high = prior[0][v, u].astype(np.float64), prior[1][v, u].astype(np.float64)
+    with np.errstate(invalid="ignore"):
+        at_jump = np.isfinite(low) & np.isfinite(high) & (high - low > r.dense_spread)
+    rest, low, high = rest[at_jump], low[at_jump], high[at_jump]
+    d, score, normal = near_side_disparity(left, right, pl.uv[rest], pl.theta[rest], full,
+                                           low, high, r)
+    good = np.isfinite(d) & (score >= r.near_side_min_score)
+    return at_disparities(rect.P1, pl, rest[good], d[good], full,
+                          r.near_side_offset * normal[good], rect.focal, rect.baseline,
+                          p.match.z_range, r)
 
 
 def largest_sigma(cov: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -172,6 +196,9 @@ class StereoBackend:
                 extra = from_dense(rect.P1, pl, rest, full, spread, rect.focal,
                                    rect.baseline, p.match.z_range, p.recon)
                 rec = concatenate([rec, extra])
+                if p.recon.near_side:
+                    rec = concatenate([rec, _near_side(rect, pl, left, right, rec, full, prior,
+                                                       p)])
         with timer.stage("contours"):
             il = rec.source[:, 0]
             contours, links = link_contours(

@@ -188,9 +188,7 @@ def from_dense(P1: F64, pl: Primitives2D, left: NDArray[np.int64], disparity: ND
     ``disparity`` (H, W) [px, full scale, NaN = none] and ``spread`` (H, W) the range of the
     dense disparities around each pixel [px]. Kept where the disparity at the primitive is
     measured and its neighbourhood spans at most ``params.dense_spread`` (no depth jump);
-    X = z K⁻¹ (u, v, 1) with z = f·B / d; Θ from the dense depths ±``dense_step`` px along the
-    2D tangent (fronto-parallel where those are missing), aligned with the left image
-    direction. ``source[:, 1]`` is −1 (no right primitive)."""
+    see :func:`at_disparities`."""
     p = params or ReconParams()
     h, w = disparity.shape
     uv = pl.uv[left]
@@ -198,10 +196,27 @@ def from_dense(P1: F64, pl: Primitives2D, left: NDArray[np.int64], disparity: ND
     v = np.clip(np.rint(uv[:, 1]).astype(np.int64), 0, h - 1)
     d = disparity[v, u]
     ok = np.isfinite(d) & (d > 0) & (spread[v, u] <= p.dense_spread)
-    left, uv, d = left[ok], uv[ok], d[ok]
-    z = focal * baseline / d
-    keep = (z >= z_range[0]) & (z <= z_range[1])
-    left, uv, d, z = left[keep], uv[keep], d[keep], z[keep]
+    return at_disparities(P1, pl, left[ok], d[ok], disparity, np.zeros((int(ok.sum()), 2)),
+                          focal, baseline, z_range, p)
+
+
+def at_disparities(P1: F64, pl: Primitives2D, left: NDArray[np.int64], d: F64,
+                   disparity: NDArray, offset: F64, focal: float, baseline: float,
+                   z_range: tuple[float, float], params: ReconParams | None = None
+                   ) -> Primitives3D:
+    """3D primitives of left primitives ``left`` at disparities ``d`` (N,) [px], kept inside
+    ``z_range``: X = z K⁻¹ (u, v, 1) with z = f·B / d; Θ from the dense ``disparity`` (H, W)
+    ±``dense_step`` px along the 2D tangent, sampled ``offset`` (N, 2) [px] off the edge (its
+    own depth where those are missing or across a jump), aligned with the left image
+    direction. Σ_X from σ_d = ``dense_sigma`` along the ray and σ⊥ across it; σ_Θ =
+    ``dense_direction_sigma``; confidence half the 2D one. ``source[:, 1]`` is −1 (no right
+    primitive)."""
+    p = params or ReconParams()
+    h, w = disparity.shape
+    z = focal * baseline / np.where(d > 0, d, np.nan)
+    keep = np.isfinite(z) & (z >= z_range[0]) & (z <= z_range[1])
+    left, d, z, offset = left[keep], d[keep], z[keep], offset[keep]
+    uv = pl.uv[left]
     K_inv = np.linalg.inv(P1[:, :3])
     rays = np.column_stack([uv, np.ones(len(uv))]) @ K_inv.T  # z = 1 on each ray
     X = rays * z[:, None]
@@ -210,8 +225,9 @@ def from_dense(P1: F64, pl: Primitives2D, left: NDArray[np.int64], disparity: ND
     ends = []
     for sign in (-1.0, 1.0):
         q = uv + sign * p.dense_step * tangent
-        qu = np.clip(np.rint(q[:, 0]).astype(np.int64), 0, w - 1)
-        qv = np.clip(np.rint(q[:, 1]).astype(np.int64), 0, h - 1)
+        probe = q + offset
+        qu = np.clip(np.rint(probe[:, 0]).astype(np.int64), 0, w - 1)
+        qv = np.clip(np.rint(probe[:, 1]).astype(np.int64), 0, h - 1)
         dq = disparity[qv, qu]
         zq = np.where(np.isfinite(dq) & (np.abs(dq - d) <= p.dense_spread), focal * baseline
                       / np.where(dq > 0, dq, 1.0), z)  # a jump or a hole: the same depth
@@ -234,4 +250,3 @@ def from_dense(P1: F64, pl: Primitives2D, left: NDArray[np.int64], disparity: ND
         color_right=pl.color_right[left], color_confidence=pl.color_confidence[left],
         position_cov=cov_x, direction_cov=cov_t, confidence=0.5 * pl.confidence[left],
         source=np.column_stack([left, np.full(n, -1)]).astype(np.int64))
-
