@@ -79,19 +79,28 @@ def top_grasp(obj: PlacedObject, capabilities: GraspCapabilities,
 
 
 def rim_grasp(obj: PlacedObject, capabilities: GraspCapabilities, angle: float = 0.0,
-              wall: float = 0.004, surface_height: float = 0.0) -> KnownGrasp:
+              wall: float = 0.004, surface_height: float = 0.0, *,
+              axis_xy: tuple[float, float] | None = None,
+              radius: float | None = None) -> KnownGrasp:
     """Top-down pinch (EGA 3) of an upright hollow round object's wall at azimuth ``angle``
     [rad] around its axis: X_TCP radial, the TCP ``wall``/2 inside the outer radius [m],
     the pads' middle ``grasp_depth`` below the rim (fingertips at least
-    :data:`FLOOR_CLEARANCE` above the surface), opening ``pinch_aperture``."""
+    :data:`FLOOR_CLEARANCE` above the surface), opening ``pinch_aperture``.
+
+    The axis is the object frame's z axis and the outer radius half the bounding box's x
+    extent, unless ``axis_xy`` (the axis's x, y in the object frame [m]) and ``radius`` (the
+    outer radius [m]) are given: an object with a handle (a mug) is wider than its body, and
+    a mesh's frame is centred on its bounding box, not on the body's axis."""
     T = obj.pose()
     pts = obj.definition.hull_points @ T[:3, :3].T + T[:3, 3]
     axis = T[:3, 2]
     if axis[2] < 0.9:
         raise EgaError(f"object {obj.name!r} is not upright; a rim grasp needs it upright")
-    centre = T[:3, 3]
-    radius = 0.5 * float(obj.definition.size[0]) if hasattr(obj.definition, "size") else \
-        float(np.max(np.linalg.norm(pts[:, :2] - centre[:2], axis=1)))
+    centre = T[:3, 3] if axis_xy is None else \
+        T[:3, :3] @ np.array([axis_xy[0], axis_xy[1], 0.0]) + T[:3, 3]
+    if radius is None:
+        radius = 0.5 * float(obj.definition.size[0]) if hasattr(obj.definition, "size") \
+            else float(np.max(np.linalg.norm(pts[:, :2] - centre[:2], axis=1)))
     x = np.array([np.cos(angle), np.sin(angle), 0.0])
     z = np.array([0.0, 0.0, -1.0])
     tcp = np.eye(4)
@@ -161,3 +170,34 @@ def grasp_turns(obj: PlacedObject) -> tuple[float, ...]:
     if abs(size[0] - size[1]) < 1e-3:
         return (0.0, math.pi, math.pi / 2, -math.pi / 2)
     return (0.0, math.pi)
+
+
+def handle_grasp(obj: PlacedObject, capabilities: GraspCapabilities,
+                 grip: tuple[float, float, float], thickness: float,
+                 axis_xy: tuple[float, float] = (0.0, 0.0),
+                 surface_height: float = 0.0) -> KnownGrasp:
+    """Top-down encompassing grasp (EGA 1) of an upright mug's handle: the pads' middle at
+    ``grip`` (a point on the handle's outer, vertical part, object frame [m]), X_TCP
+    horizontal and across the handle (perpendicular to the line from the body's axis at
+    ``axis_xy`` (object frame [m]) to ``grip``), opening ``thickness`` (the handle's, across
+    the fingers [m]) + :data:`CLEARANCE`; fingertips at least :data:`FLOOR_CLEARANCE` above
+    the surface."""
+    T = obj.pose()
+    if T[2, 2] < 0.9:
+        raise EgaError(f"object {obj.name!r} is not upright; a handle grasp needs it upright")
+    if thickness + CLEARANCE > capabilities.max_aperture:
+        raise EgaError(f"the handle of {obj.name!r} is {thickness * 1e3:.0f} mm thick; the hand "
+                       f"opens {capabilities.max_aperture * 1e3:.0f} mm")
+    p = T[:3, :3] @ np.asarray(grip, float) + T[:3, 3]
+    out = T[:3, :3] @ np.array([grip[0] - axis_xy[0], grip[1] - axis_xy[1], 0.0])
+    out[2] = 0.0
+    if np.linalg.norm(out) < 1e-6:
+        raise EgaError("the handle's grip is on the body's axis")
+    z = np.array([0.0, 0.0, -1.0])
+    y = out / np.linalg.norm(out)  # Y_TCP along the handle's reach, X_TCP across it
+    x = np.cross(y, z)
+    tcp = np.eye(4)
+    tcp[:3, :3] = np.column_stack([x, y, z])
+    tcp[:3, 3] = p
+    tcp[2, 3] = max(p[2], surface_height + capabilities.grasp_depth + FLOOR_CLEARANCE)
+    return KnownGrasp(tcp, thickness + CLEARANCE, thickness)
