@@ -63,8 +63,8 @@ def main() -> None:
     oracle = manager.vision_backends.get("oracle").factory()
     source = make_grasp_source("ega", embodiment, EgaParams.for_hand(caps), 0)
     totals = {c: np.zeros(3, dtype=np.int64) for c in configs}
-    print("scene        options                                          2D   recon contour  3D≤5mm"
-          "   prims  seconds")
+    width = max(len(c or "(defaults)") for c in configs)
+    print(f"{'scene':12s} {'options':{width}s}   2D  recon contour  3D≤5mm   prims  seconds")
     for scene in args.scenes.split(","):
         world, _ = robot_world(embodiment, scene, seed=0)
         capture = world.capture()
@@ -95,7 +95,7 @@ def main() -> None:
             found = (_within(result.left.uv, true_px, 2), _within(rec_uv, true_px, 2),
                      _within(rec_uv[members], true_px, 2),
                      _within(prims.position, truth.position[inside], 0.005))
-            print(f"{scene:12s} {config or '(defaults)':48s} {found[0]:4.0%}  {found[1]:5.0%}"
+            print(f"{scene:12s} {config or '(defaults)':{width}s} {found[0]:4.0%}  {found[1]:5.0%}"
                   f"  {found[2]:5.0%}  {found[3]:6.0%}"
                   f"  {len(prims):6d}  {seconds:6.2f}")
         world.close()
@@ -104,7 +104,7 @@ def main() -> None:
     base = max(int(totals[configs[0]][2]), 1)
     for config in configs:
         n, a, b = totals[config]
-        print(f"  {config or '(defaults)':48s} {n:6d} {a:6d} {b:6d}  ({b / base:.1f}×)")
+        print(f"  {config or '(defaults)':{width}s} {n:6d} {a:6d} {b:6d}  ({b / base:.1f}×)")
 
 
 if __name__ == "__main__":

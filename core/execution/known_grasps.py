@@ -26,6 +26,8 @@ CLEARANCE = 0.02
 """Initial aperture beyond the object's width [m]."""
 FLOOR_CLEARANCE = 0.008
 """Fingertips stay this far above the surface [m]."""
+RIM_BAND = 0.003
+"""A rim grasp's rim: the hull points within this of the object's top [m]."""
 
 
 @dataclass(frozen=True)
@@ -78,34 +80,44 @@ def top_grasp(obj: PlacedObject, capabilities: GraspCapabilities,
     return KnownGrasp(tcp, aperture, width)
 
 
-def rim_grasp(obj: PlacedObject, capabilities: GraspCapabilities, angle: float = 0.0,
+def rim_grasp(obj: PlacedObject, capabilities: GraspCapabilities, angle: float | None = None,
               wall: float = 0.004, surface_height: float = 0.0, *,
               axis_xy: tuple[float, float] | None = None,
               radius: float | None = None) -> KnownGrasp:
     """Top-down pinch (EGA 3) of an upright hollow round object's wall at azimuth ``angle``
-    [rad] around its axis: X_TCP radial, the TCP ``wall``/2 inside the outer radius [m],
-    the pads' middle ``grasp_depth`` below the rim (fingertips at least
-    :data:`FLOOR_CLEARANCE` above the surface), opening ``pinch_aperture``.
+    [rad] around its axis (None: opposite the hull point farthest out beyond the rim, a
+    mug's handle; 0 when nothing stands out by more than :data:`RIM_BAND`): X_TCP radial,
+    the TCP ``wall``/2 inside the outer radius [m], the pads' middle ``grasp_depth`` below
+    the rim (fingertips at least :data:`FLOOR_CLEARANCE` above the surface), opening
+    ``pinch_aperture``.
 
-    The axis is the object frame's z axis and the outer radius half the bounding box's x
-    extent, unless ``axis_xy`` (the axis's x, y in the object frame [m]) and ``radius`` (the
-    outer radius [m]) are given: an object with a handle (a mug) is wider than its body, and
-    a mesh's frame is centred on its bounding box, not on the body's axis."""
+    The axis and the outer radius are those of the rim: the middle of the hull points within
+    :data:`RIM_BAND` of the top, and their largest distance from it (a mug's handle, below
+    the rim, does not widen it; a mesh's frame is centred on its bounding box, not on the
+    body's axis), unless ``axis_xy`` (the axis's x, y in the object frame [m]) and ``radius``
+    (the outer radius [m]) are given."""
     T = obj.pose()
     pts = obj.definition.hull_points @ T[:3, :3].T + T[:3, 3]
     axis = T[:3, 2]
     if axis[2] < 0.9:
         raise EgaError(f"object {obj.name!r} is not upright; a rim grasp needs it upright")
-    centre = T[:3, 3] if axis_xy is None else \
-        T[:3, :3] @ np.array([axis_xy[0], axis_xy[1], 0.0]) + T[:3, 3]
+    top = float(pts[:, 2].max())
+    ring = pts[pts[:, 2] >= top - RIM_BAND]
+    if axis_xy is None:
+        centre = np.append(0.5 * (ring[:, :2].min(axis=0) + ring[:, :2].max(axis=0)), T[2, 3])
+    else:
+        centre = T[:3, :3] @ np.array([axis_xy[0], axis_xy[1], 0.0]) + T[:3, 3]
     if radius is None:
-        radius = 0.5 * float(obj.definition.size[0]) if hasattr(obj.definition, "size") \
-            else float(np.max(np.linalg.norm(pts[:, :2] - centre[:2], axis=1)))
+        radius = float(np.max(np.linalg.norm(ring[:, :2] - centre[:2], axis=1)))
+    if angle is None:
+        out = pts[:, :2] - centre[:2]
+        far = int(np.argmax(np.linalg.norm(out, axis=1)))
+        angle = float(np.arctan2(-out[far, 1], -out[far, 0])) \
+            if np.linalg.norm(out[far]) > radius + RIM_BAND else 0.0
     x = np.array([np.cos(angle), np.sin(angle), 0.0])
     z = np.array([0.0, 0.0, -1.0])
     tcp = np.eye(4)
     tcp[:3, :3] = np.column_stack([x, np.cross(z, x), z])
-    top = float(pts[:, 2].max())
     tcp[:3, 3] = centre + (radius - 0.5 * wall) * x
     gd = capabilities.grasp_depth
     tcp[2, 3] = min(max(top - gd, surface_height + gd + FLOOR_CLEARANCE), top - 0.003)

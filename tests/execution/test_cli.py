@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import pytest
 from click.testing import CliRunner
 
 from ega.cli import cli
@@ -43,6 +44,16 @@ def test_grasp_test_json_for_another_object_and_seed():
     att = doc["attempt"]
     assert att["label"] == "successful" and att["ground_truth"]["truth"] == "held"
     assert set(att["timings"]) >= {"to_approach", "approach", "close", "lift", "hold"}
+
+
+@pytest.mark.parametrize("seed", [0, 3])
+def test_grasp_test_pinches_a_mugs_rim_away_from_its_handle(seed: int):
+    """The mug is wider than the hand, so it gets the rim pinch; with the rim's radius taken
+    from the bounding box (handle included) the fingers came down on the handle (collision)."""
+    res = CliRunner().invoke(cli, ["grasp-test", "--embodiment", "rx60_parallel", "--object",
+                                   "mug", "--seed", str(seed), "--strict"])
+    assert res.exit_code == 0, res.output
+    assert "rim pinch (EGA 3)" in res.output and "ground truth: held; lifted mug" in res.output
 
 
 def test_grasp_test_bad_names_are_one_line_errors():
