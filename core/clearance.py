@@ -11,10 +11,18 @@ its parents is empty at the grasp plane (the closed fingers go down there and op
 - EGA 3 and 4 only where the finger that goes inside or below has room (a rim, a thin wall):
   that finger's path must be *seen* free (the camera looked through it), not merely unknown.
 
+EGA 1 also needs its jaws clear of the measured surface points at their full resolution
+(:func:`jaws_clear`): where the object reaches beyond its edges within a jaw's width (a cup or
+mug wider than the hand, grasped across a chord of its rim), the fingers come down on it,
+though the voxels there lie within the contact exemption below.
+
 Cells within ``contact_radius`` of the grasp's own contours (the edges it grasps) do not count
-for the fingertips' paths; across the opening of an EGA 2, only the outer ``contact_radius`` of
-each side does not count and the middle always does, so a narrow pair on a solid top (a bar's
-two silhouettes 2 cm apart) is not let through (docs/planning-world.md).
+for the fingertips' paths — for a closing grasp only the part of those contours between the
+fingers, where a fingertip touches its edge: beyond a fingertip the contour is an obstacle
+like any other (a round rim's arc beyond a chord, where a jaw would come down on it); across
+the opening of an EGA 2, only the outer ``contact_radius`` of each side does not count and the
+middle always does, so a narrow pair on a solid top (a bar's two silhouettes 2 cm apart) is
+not let through (docs/planning-world.md).
 """
 
 from __future__ import annotations
@@ -94,6 +102,58 @@ def has_room(grasps: Oppositions, occupancy: OccupancyMap, primitives: Primitive
         hit = hit[~near]
     out = np.ones(n, dtype=bool)
     out[hit // s] = False
+    encompass = np.flatnonzero(out & (grasps.ega == 1) & (grasps.sense != OPEN))
+    if len(encompass) and len(occupancy.surface_points):
+        out[encompass] = jaws_clear(grasps.take(encompass), occupancy.surface_points,
+                                    grasp_depth)
+    return out
+
+
+JAW_WIDTH = 0.02
+"""Width of a virtual finger across its closing direction (along Y_TCP) for
+:func:`jaws_clear` [m]: the jaws of the built-in parallel gripper are 22–30 mm wide, the
+ARMAR-III fingers about 15 mm."""
+JAW_BAND = 0.008
+"""How far outward along X_TCP from each fingertip :func:`jaws_clear` looks [m]."""
+TIP_MARGIN = 0.005
+"""... and this far beyond the fingertips along Z_TCP, onto which a descending jaw comes [m]."""
+EDGE_TOLERANCE = 0.003
+"""Surface points up to this far outward of a grasp's edges are the edges' own surface
+(measurement noise of a silhouette) [m]."""
+
+
+def jaws_clear(grasps: Oppositions, points: FloatArray, grasp_depth: float,
+               width: float = JAW_WIDTH) -> NDArray[np.bool_]:
+    """(N,) no measured surface point (``points`` (P, 3) [m]) lies where a closing grasp's
+    jaws go: along X_TCP from max(aperture/2, d_p/2 + :data:`EDGE_TOLERANCE`) out to
+    aperture/2 + :data:`JAW_BAND` on either side, within ``width``/2 along Y_TCP, from the
+    TCP to ``grasp_depth`` + :data:`TIP_MARGIN` along Z_TCP."""
+    from scipy.spatial import cKDTree
+
+    n = len(grasps)
+    out = np.ones(n, dtype=bool)
+    if n == 0 or len(points) == 0:
+        return out
+    tree = cKDTree(points)
+    half_ap = 0.5 * grasps.aperture
+    inner = np.maximum(half_ap, 0.5 * grasps.parent_distance + EDGE_TOLERANCE)
+    outer = half_ap + JAW_BAND
+    R, P = grasps.tcp[:, :3, :3], grasps.tcp[:, :3, 3]
+    mid_x = 0.5 * (inner + outer)
+    depth = grasp_depth + TIP_MARGIN
+    reach = np.sqrt((0.5 * (outer - inner)) ** 2 + (0.5 * width) ** 2
+                    + (0.5 * depth) ** 2) + 1e-9
+    for side in (-1.0, 1.0):
+        centres = (P + side * mid_x[:, None] * R[:, :, 0]
+                   + 0.5 * depth * R[:, :, 2])
+        for k, near in enumerate(tree.query_ball_point(centres, reach)):
+            if not out[k] or not near:
+                continue
+            local = (points[near] - P[k]) @ R[k]  # (m, 3) in the TCP frame
+            x = side * local[:, 0]
+            inside = ((x >= inner[k]) & (x <= outer[k]) & (np.abs(local[:, 1]) <= 0.5 * width)
+                      & (local[:, 2] >= 0.0) & (local[:, 2] <= depth))
+            out[k] = not bool(inside.any())
     return out
 
 
@@ -109,14 +169,31 @@ def _near_own_contours(points: FloatArray, grasp: NDArray[np.int64], grasps: Opp
     _, idx = cKDTree(primitives.position).query(points, k=k, distance_upper_bound=radius)
     idx = np.asarray(idx).reshape(len(points), k)
     near_contour = contour_of[np.minimum(idx, len(primitives))]  # missing → -1
+    padded = np.vstack([primitives.position, np.full((1, 3), np.nan)])
+    between = between_fingers(padded[idx], grasps.tcp[grasp][:, None],
+                              grasps.aperture[grasp][:, None], grasps.sense[grasp][:, None])
     own = grasps.contours[grasp]  # (M, 2)
-    return np.any((near_contour[:, :, None] == own[:, None, :]) & (near_contour[:, :, None] >= 0),
-                  axis=(1, 2))
+    return np.any((near_contour[:, :, None] == own[:, None, :]) & (near_contour[:, :, None] >= 0)
+                  & between[:, :, None], axis=(1, 2))
+
+
+def between_fingers(points: FloatArray, tcp: FloatArray, aperture: FloatArray | float,
+                    sense: NDArray[np.int8] | int) -> NDArray[np.bool_]:
+    """(...) each point (..., 3) [m] lies between the fingers of its grasp (TCP (..., 4, 4),
+    aperture (...) [m]): strictly inside ±aperture/2 along X_TCP for a closing grasp; always
+    for an opening one (EGA 2, whose fingers start between its edges). False for NaN."""
+    x = np.einsum("...i,...i->...", points - tcp[..., :3, 3], tcp[..., :3, 0])
+    with np.errstate(invalid="ignore"):
+        inside = np.abs(x) < 0.5 * np.asarray(aperture)
+    return np.where(np.asarray(sense) == OPEN, np.isfinite(x), inside)
 
 
 def own_contour_points(grasps: Oppositions, k: int, primitives: PrimitiveSet) -> FloatArray:
-    """(M, 3) positions of the primitives of grasp ``k``'s two contours [m]."""
+    """(M, 3) positions of the primitives of grasp ``k``'s two contours that lie between its
+    fingers (:func:`between_fingers`) [m]: the contacts the tool check exempts."""
     cs = {int(c) for c in grasps.contours[k] if 0 <= c < len(primitives.contours)}
     if not cs:
         return np.zeros((0, 3))
-    return primitives.position[np.concatenate([primitives.contours[c] for c in sorted(cs)])]
+    pts = primitives.position[np.concatenate([primitives.contours[c] for c in sorted(cs)])]
+    return pts[between_fingers(pts, grasps.tcp[k], float(grasps.aperture[k]),
+                               int(grasps.sense[k]))]

@@ -93,10 +93,15 @@ class OccupancyMap:
         state: (nx, ny, nz) uint8 voxel states.
     """
 
-    def __init__(self, lower: ArrayLike, resolution: float, state: NDArray[np.uint8]) -> None:
+    def __init__(self, lower: ArrayLike, resolution: float, state: NDArray[np.uint8],
+                 surface_points: ArrayLike | None = None) -> None:
         self.lower = np.asarray(lower, dtype=float).reshape(3)
         self.resolution = float(resolution)
         self.state = np.asarray(state, dtype=np.uint8)
+        self.surface_points = (np.zeros((0, 3)) if surface_points is None
+                               else np.asarray(surface_points, dtype=float).reshape(-1, 3))
+        """(P, 3) the measured surface points behind the ``SURFACE`` voxels, off the supports
+        [m] (finer than the voxels, for :func:`ega.clearance.jaws_clear`)."""
 
     @property
     def shape(self) -> tuple[int, int, int]:
@@ -172,6 +177,7 @@ def build_occupancy(surface: SeenSurface | None, region: ArrayLike,
         pts = _visible_points(surface, region, r)
         pts = pts[~on_supports(pts, supports, p.support_margin)]
         ijk, inside = grid.index(pts)
+        grid.surface_points = pts[inside]
         ijk = ijk[inside]
         grid.state[ijk[:, 0], ijk[:, 1], ijk[:, 2]] = SURFACE
     f = np.zeros((0, 3)) if faces is None else np.asarray(faces, dtype=float).reshape(-1, 3)

@@ -197,3 +197,40 @@ def test_the_funnel_names_every_rejecting_filter_in_order():
     verdict = np.array(["outside_roi"] * 3 + ["no_room"] * 2 + ["accepted"])
     r = FilterResult(verdict, np.zeros((6, 1)), np.zeros((6, 1)), {}, [5], StageTimer())
     assert r.funnel() == "6 hypotheses, 3 outside roi, 2 no room, 1 accepted"
+
+
+def _rim_arcs(cx: float, cy: float, z: float, r: float, ends: list[float]) -> PrimitiveSet:
+    """Two contours along a circle of radius r (the rim), ±20° around the azimuths ``ends``."""
+    arcs = [a + np.radians(np.linspace(-20, 20, 9)) for a in ends]
+    pos = np.vstack([np.column_stack([cx + r * np.cos(t), cy + r * np.sin(t), np.full(9, z)])
+                     for t in arcs])
+    tangent = np.vstack([np.column_stack([-np.sin(t), np.cos(t), np.zeros(9)]) for t in arcs])
+    return PrimitiveSet.from_arrays(pos, tangent, [np.arange(9), np.arange(9, 18)],
+                                    np.array([0.1, 0, 1]))
+
+
+def test_ega1_across_a_rims_chord_puts_its_jaws_on_the_rim(grid):
+    """A 62 mm chord of the 80 mm cup's rim in a 68 mm opening: beside the chord's ends the
+    rim reaches 37 mm out, into the jaws. The voxels there lie within the contact exemption of
+    the rim's own contour; the measured surface points at full resolution do not."""
+    from ega.clearance import jaws_clear
+    from ega.occupancy import OccupancyMap
+
+    cx, cy, r, ch, _ = CUP
+    d_p = 0.062
+    c = float(np.sqrt(r * r - (d_p / 2) ** 2))  # the chord's distance from the axis
+    ends = [float(np.arctan2(c, d_p / 2)), float(np.arctan2(c, -d_p / 2))]
+    rim = _rim_arcs(cx, cy, ch, r, ends)
+    down = (0.0, 0.0, -1.0)
+    chord = _grasp((cx, cy + c, ch + 0.002), (1, 0, 0), down, d_p + 0.006, d_p, 1)
+    assert len(grid.surface_points) > 1000
+    assert not jaws_clear(chord, grid.surface_points, 0.02)[0]
+    assert not has_room(chord, grid, rim, grasp_depth=0.02)[0]
+    voxels_only = OccupancyMap(grid.lower, grid.resolution, grid.state)
+    assert has_room(chord, voxels_only, rim, grasp_depth=0.02)[0]
+    # across the rim's diameter the jaws pass outside it
+    across = _grasp((cx, cy, ch + 0.002), (1, 0, 0), down, 2 * r + 0.012, 2 * r, 1)
+    assert jaws_clear(across, grid.surface_points, 0.02)[0]
+    bx, by, bh, bz = BOX
+    around = _grasp((bx, by, bz), (1, 0, 0), down, 2 * bh + 0.02, 2 * bh, 1)
+    assert jaws_clear(around, grid.surface_points, 0.02)[0]
