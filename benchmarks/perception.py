@@ -58,14 +58,15 @@ def capture_at(width: int, height: int):  # noqa: ANN201 (ega.specs.Capture; sim
     return Capture(cap.left, cap.right, cap.calibration)
 
 
-def time_pipeline(capture, repeats: int  # noqa: ANN001 (ega.specs.Capture)
+def time_pipeline(capture, repeats: int,  # noqa: ANN001 (ega.specs.Capture)
+                  options: dict[str, str] | None = None
                   ) -> tuple[dict[str, float], float, float, int, int]:
     """Median wall-clock seconds per stage and of the total over ``repeats`` runs (after a
     warm-up), the median CPU seconds of the process per run (less sensitive to other load on a
     shared machine), and the primitive and contour counts."""
     from ega.vision_backends.stereo.pipeline import StereoBackend
 
-    backend = StereoBackend()
+    backend = StereoBackend().with_options(options or {})
     result = backend.run(capture)
     runs, cpu = [], []
     for _ in range(repeats):
@@ -84,7 +85,11 @@ def main() -> None:
     parser.add_argument("--json", help="also write the numbers to this JSON file")
     parser.add_argument("--all-cores", action="store_true",
                         help="do not pin to one core (for comparison)")
+    parser.add_argument("-o", "--option", action="append", default=[],
+                        help="stereo option SECTION.FIELD=VALUE (repeatable), e.g. "
+                             "filter.channels=luminance or dense.enabled=false")
     args = parser.parse_args()
+    options = dict(item.split("=", 1) for item in args.option)
     cpu = None if args.all_cores else limit_to_one_core()
     os.environ.setdefault("MUJOCO_GL", "egl")
     import cv2
@@ -95,12 +100,13 @@ def main() -> None:
     repeats = max(7, args.repeats)
     report: dict[str, object] = {"cpu": cpu, "repeats": repeats, "sizes": {}}
     where = "all cores" if args.all_cores else f"one core (CPU {cpu})"
-    print(f"stereo pipeline, default scene, median of {repeats} runs on {where} [ms]")
+    print(f"stereo pipeline, default scene, median of {repeats} runs on {where} [ms]"
+          + (f", options {' '.join(args.option)}" if args.option else ""))
     totals = {}
     with scipy.fft.set_workers(os.cpu_count() or 1 if args.all_cores else 1):
         for width, height in SIZES:
             stages, total, cpu_s, n_prims, n_contours = time_pipeline(
-                capture_at(width, height), repeats)
+                capture_at(width, height), repeats, options)
             totals[(width, height)] = total
             print(f"{width}x{height}: " + ", ".join(f"{k} {v * 1e3:.1f}"
                                                    for k, v in stages.items())
