@@ -35,6 +35,12 @@ class CalibrationParams:
             image adds nothing but false confidence).
         min_baseline: the smallest camera distance accepted [m] (identical left and right
             images give 0).
+        coverage_grid: (cols, rows) of the grid over each image in which the corners' coverage
+            is counted.
+        min_coverage: below this fraction of grid cells with a corner in some view, the result
+            carries a warning (distortion is extrapolated where the board never was).
+        outlier_factor: a view whose reprojection RMS exceeds this × the median of all views
+            is named in a warning (a blurred or misdetected board).
     """
 
     subpix_half_window: int = 5
@@ -43,6 +49,9 @@ class CalibrationParams:
     same_pose_angle: float = 0.035
     same_pose_distance: float = 0.005
     min_baseline: float = 1e-4
+    coverage_grid: tuple[int, int] = (3, 3)
+    min_coverage: float = 0.5
+    outlier_factor: float = 3.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -55,6 +64,11 @@ class CalibrationResult:
         rms_stereo: RMS reprojection error of ``cv2.stereoCalibrate`` [px].
         pairs_used: the (left, right) files used.
         pairs_rejected: (left, right, reason) of the pairs skipped.
+        per_view: RMS reprojection error of each used pair, both images together, under the
+            stereo calibration [px] (in the order of ``pairs_used``).
+        coverage_left, coverage_right: fraction of the cells of
+            :attr:`CalibrationParams.coverage_grid` holding a corner in some view.
+        warnings: one line each: coverage too low, outlier views.
     """
 
     calibration: StereoCalibration
@@ -63,6 +77,10 @@ class CalibrationResult:
     rms_stereo: float
     pairs_used: tuple[tuple[str, str], ...]
     pairs_rejected: tuple[tuple[str, str, str], ...]
+    per_view: tuple[float, ...] = ()
+    coverage_left: float = 1.0
+    coverage_right: float = 1.0
+    warnings: tuple[str, ...] = ()
 
     @property
     def baseline(self) -> float:
@@ -77,7 +95,43 @@ class CalibrationResult:
             "pairs_used": len(self.pairs_used),
             "pairs_rejected": [{"left": a, "right": b, "reason": r}
                                for a, b, r in self.pairs_rejected],
+            "per_view": [{"left": a, "right": b, "rms": e}
+                         for (a, b), e in zip(self.pairs_used, self.per_view, strict=True)],
+            "coverage": {"left": self.coverage_left, "right": self.coverage_right},
+            "warnings": list(self.warnings),
         }
+
+
+def coverage(corners: Sequence[NDArray], size: tuple[int, int], grid: tuple[int, int]
+             ) -> float:
+    """Fraction of the cells of a ``grid`` (cols, rows) over an image of ``size`` (w, h) [px]
+    that hold a detected corner in some view (``corners``: each (N, 1, 2) or (N, 2) [px])."""
+    cols, rows = grid
+    hit = np.zeros((rows, cols), dtype=bool)
+    for c in corners:
+        uv = np.asarray(c, float).reshape(-1, 2)
+        i = np.clip((uv[:, 0] / size[0] * cols).astype(int), 0, cols - 1)
+        j = np.clip((uv[:, 1] / size[1] * rows).astype(int), 0, rows - 1)
+        hit[j, i] = True
+    return float(hit.mean())
+
+
+def _per_view_rms(obj: NDArray, pts_l: Sequence[NDArray], pts_r: Sequence[NDArray],
+                  rvecs: Sequence[NDArray], tvecs: Sequence[NDArray], K1: NDArray, D1: NDArray,
+                  K2: NDArray, D2: NDArray, R: NDArray, T: NDArray) -> tuple[float, ...]:
+    """RMS reprojection error of each view in both images [px]: the board at its left pose
+    (``rvecs``, ``tvecs``) and, through (R, T), in the right camera."""
+    import cv2
+
+    out = []
+    for pl, pr, rv, tv in zip(pts_l, pts_r, rvecs, tvecs, strict=True):
+        Rl = cv2.Rodrigues(rv)[0]
+        rr = cv2.Rodrigues(R @ Rl)[0]
+        tr = R @ np.asarray(tv).reshape(3) + np.asarray(T).reshape(3)
+        el = cv2.projectPoints(obj, rv, tv, K1, D1)[0].reshape(-1, 2) - pl.reshape(-1, 2)
+        er = cv2.projectPoints(obj, rr, tr, K2, D2)[0].reshape(-1, 2) - pr.reshape(-1, 2)
+        out.append(float(np.sqrt(np.mean(np.concatenate([el, er]) ** 2) * 2)))
+    return tuple(out)
 
 
 def board_points(cols: int, rows: int, square: float) -> NDArray[np.float32]:
@@ -192,5 +246,16 @@ def calibrate_stereo(left: Sequence[str], right: Sequence[str], board: tuple[int
     w, h = size
     calib = StereoCalibration(CameraModel(K1, w, h, np.eye(4), D1.reshape(-1)),
                               CameraModel(K2, w, h, np.linalg.inv(T_rl), D2.reshape(-1)))
+    per_view = _per_view_rms(obj, pts_l, pts_r, rvecs, tvecs, K1, D1, K2, D2, R, T)
+    cover = (coverage(pts_l, size, p.coverage_grid), coverage(pts_r, size, p.coverage_grid))
+    warnings = [f"the board covered {c:.0%} of the {name} image (cells of a "
+                f"{p.coverage_grid[0]}x{p.coverage_grid[1]} grid with a corner; expected at "
+                f"least {p.min_coverage:.0%}): distortion is extrapolated where it never was"
+                for name, c in zip(("left", "right"), cover, strict=True) if c < p.min_coverage]
+    median = float(np.median(per_view))
+    warnings += [f"{a} + {b}: reprojection RMS {e:.3f} px, more than {p.outlier_factor:g} x the "
+                 f"median {median:.3f} px (blurred or misdetected board?)"
+                 for (a, b), e in zip(used, per_view, strict=True)
+                 if e > p.outlier_factor * median]
     return CalibrationResult(calib, float(rms_l), float(rms_r), float(rms_s), tuple(used),
-                             tuple(rejected))
+                             tuple(rejected), per_view, cover[0], cover[1], tuple(warnings))

@@ -35,7 +35,8 @@ def _files(pattern: str, option: str) -> list[str]:
 @click.option("--out", required=True, type=click.Path(dir_okay=False),
               help="stereo.yml to write (K1 D1 K2 D2 R T, image size).")
 @click.option("--json", "as_json", is_flag=True,
-              help="Print {rms: {left, right, stereo}, baseline, pairs_used, pairs_rejected}.")
+              help="Print {rms: {left, right, stereo}, baseline, pairs_used, pairs_rejected, "
+                   "per_view, coverage, warnings}.")
 def calibrate(left_glob: str, right_glob: str, board: str, square: float, out: str,
               as_json: bool) -> None:
     """Calibrate a stereo pair from chessboard images and write --out (stereo.yml)."""
@@ -52,11 +53,19 @@ def calibrate(left_glob: str, right_glob: str, board: str, square: float, out: s
     result = calibrate_stereo(left, right, (cols, rows), square)
     write_stereo_calibration(out, result.calibration)
     if as_json:
+        for line in result.warnings:
+            click.echo(f"warning: {line}", err=True)
         echo_json(result.to_dict())
         return
     for a, b, reason in result.pairs_rejected:
         click.echo(f"skipped {a} + {b}: {reason}")
     click.echo(f"pairs used: {len(result.pairs_used)} of {len(left)}")
+    for (a, b), e in zip(result.pairs_used, result.per_view, strict=True):
+        click.echo(f"  {a} + {b}: {e:.4f} px")
+    click.echo(f"board coverage (cells with a corner): left {result.coverage_left:.0%}, right "
+               f"{result.coverage_right:.0%}")
     click.echo(f"RMS reprojection error [px]: left {result.rms_left:.4f}, right "
                f"{result.rms_right:.4f}, stereo {result.rms_stereo:.4f}")
     click.echo(f"baseline: {result.baseline:.5f} m -> {out}")
+    for line in result.warnings:
+        click.echo(f"warning: {line}", err=True)

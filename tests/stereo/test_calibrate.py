@@ -48,8 +48,11 @@ def test_calibrate_cli(board_folder: Path, tmp_path: Path) -> None:
     assert "left_10.png" in res.output and "not found" in res.output
     assert "baseline: 0.120" in res.output and "stereo" in res.output
     res = runner.invoke(cli, [*args, "--json"])
-    data = json.loads(res.output)
-    assert set(data) == {"rms", "baseline", "pairs_used", "pairs_rejected"}
+    data = json.loads(res.stdout)
+    assert set(data) == {"rms", "baseline", "pairs_used", "pairs_rejected", "per_view",
+                         "coverage", "warnings"}
+    assert len(data["per_view"]) == 10 and max(v["rms"] for v in data["per_view"]) < 0.5
+    assert data["warnings"] == [] and data["coverage"]["left"] >= 0.5  # measured 7 of 9 cells
     assert data["pairs_used"] == 10 and len(data["pairs_rejected"]) == 1
     assert data["rms"]["stereo"] < 0.5
     assert data["baseline"] == pytest.approx(np.linalg.norm(boards.T_LR), rel=0.01)
@@ -97,3 +100,54 @@ def test_a_calibration_that_cannot_be_right_is_refused(board_folder: Path,
     assert "at least 3 views of the board in different poses" in copies.output
     assert "show 1" in copies.output
     assert not (tmp_path / "a.yml").exists() and not (tmp_path / "b.yml").exists()
+
+
+def test_per_view_errors_name_a_displaced_view(board_folder: Path) -> None:
+    """Each used pair gets its own reprojection RMS; one whose right image was shifted by
+    3 px (a misdetected board) stands out and is named in a warning."""
+    import shutil
+
+    import cv2
+
+    left = sorted(str(p) for p in board_folder.glob("left_*.png"))[:10]
+    right = sorted(str(p) for p in board_folder.glob("right_*.png"))[:10]
+    good = calibrate_stereo(left, right, (boards.COLS, boards.ROWS), boards.SQUARE)
+    assert len(good.per_view) == 10 and max(good.per_view) < 0.3 and good.warnings == ()
+    moved = board_folder / "moved"
+    moved.mkdir(exist_ok=True)
+    bad = moved / "right_03.png"
+    img = cv2.imread(right[3], cv2.IMREAD_GRAYSCALE)
+    cv2.imwrite(str(bad), cv2.warpAffine(img, np.float32([[1, 0, 3], [0, 1, 0]]),
+                                         (img.shape[1], img.shape[0]),
+                                         borderMode=cv2.BORDER_REPLICATE))
+    shutil.copy(left[3], moved / "left_03.png")
+    right_bad = right[:3] + [str(bad)] + right[4:]
+    result = calibrate_stereo(left, right_bad, (boards.COLS, boards.ROWS), boards.SQUARE)
+    worst = int(np.argmax(result.per_view))
+    assert result.pairs_used[worst][1] == str(bad)
+    assert result.per_view[worst] > 3 * float(np.median(result.per_view))
+    assert any(str(bad) in w for w in result.warnings)
+
+
+def test_a_board_only_in_the_middle_warns_about_coverage(tmp_path: Path) -> None:
+    """Ten distinct poses 1.6 m away, all in the image centre: the calibration is made but
+    warns that the corners cover few cells of the image (measured 1 of 9)."""
+    tex, A = boards.board_texture()
+    rng = np.random.default_rng(5)
+    centre = np.array([boards.COLS - 1, boards.ROWS - 1, 0]) * boards.SQUARE / 2
+    for k in range(10):
+        import cv2
+
+        R = cv2.Rodrigues(np.radians(rng.uniform(-25, 25, 3) * [1, 1, 0.5]))[0]
+        t = np.array([0.06, 0.0, 1.6]) - R @ centre
+        cv2.imwrite(str(tmp_path / f"left_{k:02d}.png"), boards.render_board(
+            boards.K_LEFT, R, t, tex, A))
+        cv2.imwrite(str(tmp_path / f"right_{k:02d}.png"), boards.render_board(
+            boards.K_RIGHT, boards.R_LR @ R, boards.R_LR @ t + boards.T_LR, tex, A))
+    args = ["calibrate", "--left", str(tmp_path / "left_*.png"), "--right",
+            str(tmp_path / "right_*.png"), "--board", "9x6", "--square", "0.03",
+            "--out", str(tmp_path / "stereo.yml")]
+    res = CliRunner().invoke(cli, args)
+    assert res.exit_code == 0, res.output
+    assert "warning: the board covered" in res.output and "of the left image" in res.output
+    assert (tmp_path / "stereo.yml").is_file()
