@@ -201,7 +201,11 @@ class GraspExecutor:
                           f"{'closing' if closing else 'opening'}, {a * 1e3:.1f} mm after "
                           f"lifting; payload ≈ {self.monitor.payload_mass:.2f} kg")
             if cfg.carry:
-                self._carry(res)
+                self.runner.payload = truth.carried_geoms()
+                try:
+                    self._carry(res)
+                finally:
+                    self.runner.payload = None
             self._release_and_home(res, truth, tcp_retreat=0.0, released_key="released")
         except _Collision as exc:
             res.label = Outcome.COLLISION

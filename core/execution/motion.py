@@ -39,6 +39,9 @@ class StepStats:
             and itself [N].
         surface_contact: the robot touched a surface.
         self_contact: the robot touched itself.
+        payload_contact_force: largest sum of the contact normal forces on the carried object
+            (:attr:`MotionRunner.payload`) from anything but the robot: other objects and
+            the surfaces [N].
         speed_ratio: largest |dq_i/dt| / (joint speed limit)_i of the arm seen.
         limits: the (force [N], torque [N·m]) thresholds that were exceeded.
     """
@@ -50,6 +53,7 @@ class StepStats:
     contact_force: float = 0.0
     surface_contact: bool = False
     self_contact: bool = False
+    payload_contact_force: float = 0.0
     speed_ratio: float = 0.0
     limits: tuple[float, float] = (0.0, 0.0)
     samples: list[NDArray[np.float64]] = field(default_factory=list)
@@ -72,6 +76,8 @@ class MotionRunner:
         self._inv_speed = 1.0 / np.asarray(robot.embodiment.joint_speeds, float)
         self.sampler: Callable[[], None] | None = None
         """Called every 50 steps (0.1 s; ground-truth tracking)."""
+        self.payload: NDArray[np.bool_] | None = None
+        """(ngeom,) the geoms of the object being carried, or None (ground truth only)."""
 
     def _warnings(self) -> NDArray[np.int64]:
         return np.array([w.number for w in self.robot.world.data.warning], dtype=np.int64)
@@ -98,6 +104,15 @@ class MotionRunner:
         g1, g2 = d.contact.geom1[:n], d.contact.geom2[:n]
         first, second = self._robot[g1], self._robot[g2]
         mine = first | second
+        if self.payload is not None:
+            carried = self.payload[g1] ^ self.payload[g2]
+            touching = carried & ~mine & (self._objects[g1] | self._surface[g1]) \
+                & (self._objects[g2] | self._surface[g2])
+            total = 0.0
+            for i in np.flatnonzero(touching):
+                mujoco.mj_contactForce(self.robot.world.model, d, int(i), self._f6)
+                total += abs(float(self._f6[0]))
+            stats.payload_contact_force = max(stats.payload_contact_force, total)
         if not mine.any():
             return
         other = np.where(first, g2, g1)

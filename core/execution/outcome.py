@@ -77,6 +77,9 @@ class GroundTruth:
             objects, itself) while approaching, before closing [N].
         surface_contact: the robot touched the floor or table at any time.
         self_contact: the robot touched itself at any time.
+        carry_contact_force: largest sum of the contact normal forces on the carried object
+            from other objects and the surfaces while it was carried (phases ``carry`` and
+            ``lower``; in ``lower`` the drop zone's own heap counts too) [N].
     """
 
     truth: Truth = Truth.NONE
@@ -88,6 +91,7 @@ class GroundTruth:
     max_contact_force: float = 0.0
     surface_contact: bool = False
     self_contact: bool = False
+    carry_contact_force: float = 0.0
 
 
 @dataclass

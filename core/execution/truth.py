@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import NDArray
 
 from ega.execution.motion import StepStats
 from ega.execution.outcome import (
@@ -16,6 +17,8 @@ from ega.sim_embodiment import in_drop_zone
 
 APPROACH_PHASES = frozenset({"to_approach", "approach"})
 """Phases in which a robot contact counts as a true collision."""
+CARRY_PHASES = frozenset({"carry", "lower"})
+"""Phases in which the held object's contacts are tracked."""
 MOVED_DISTANCE = 0.01
 """An object moved when its origin shifted more than this [m] ..."""
 MOVED_ANGLE = np.radians(10.0)
@@ -37,6 +40,7 @@ class TruthTracker:
         self.self_contact = False
         self.held: int | None = None
         self.gripped: str | None = None
+        self.carry_contact_force = 0.0
 
     def add(self, phase: str, stats: StepStats) -> None:
         """Take a finished phase's contact bookkeeping into account."""
@@ -45,6 +49,9 @@ class TruthTracker:
         self.self_contact |= stats.self_contact
         if phase in APPROACH_PHASES:
             self.contact_force = max(self.contact_force, stats.contact_force)
+        if phase in CARRY_PHASES:
+            self.carry_contact_force = max(self.carry_contact_force,
+                                           stats.payload_contact_force)
 
     def rises(self) -> np.ndarray:
         """(n_objects,) rise of each object's origin since the start [m]."""
@@ -92,6 +99,14 @@ class TruthTracker:
             k = int(np.argmax(r))
             self.held = k if r[k] >= LIFT_HEIGHT else None
 
+    def carried_geoms(self) -> NDArray[np.bool_] | None:
+        """(ngeom,) the geoms of the object held after the hold, or None."""
+        if self.held is None:
+            return None
+        mask = np.zeros(self.robot.world.model.ngeom, dtype=bool)
+        mask[list(self.objects[self.held].geom_ids)] = True
+        return mask
+
     def end(self) -> None:
         """The attempt is over (the robot is home)."""
         self.lifting = False
@@ -109,7 +124,8 @@ class TruthTracker:
                          lift_height=self.max_rise,
                          max_contact_force=self.contact_force,
                          surface_contact=self.surface_contact,
-                         self_contact=self.self_contact)
+                         self_contact=self.self_contact,
+                         carry_contact_force=self.carry_contact_force)
         if self.held is not None:
             obj = self.objects[self.held]
             gt.lifted_object = obj.name

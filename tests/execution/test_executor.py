@@ -8,6 +8,7 @@ import math
 
 import mujoco
 import numpy as np
+import pytest
 
 from ega.execution import GraspExecutor, Outcome, Truth, top_grasp
 from ega.execution.known_grasps import rim_grasp
@@ -192,3 +193,24 @@ def test_an_object_knocked_away_is_reported_not_raised(rx60, world_with):
     assert res.label in set(Outcome) and res.reason
     mujoco.mj_forward(world.model, world.data)
     assert np.all(np.isfinite(world.data.qpos))
+
+
+def test_the_carried_objects_contacts_are_measured_only_while_carried(rx60, world_with):
+    """The runner sums the contact forces on the payload's geoms from other objects and the
+    surfaces: a box resting on the floor presses it with its weight; nothing is counted when
+    no payload is set, and a clean carry in an empty scene records (almost) none."""
+    from ega.execution.ftmonitor import FTMonitor
+    from ega.execution.motion import MotionRunner
+
+    world, robot = world_with("box_small")
+    runner = MotionRunner(robot, FTMonitor(robot))
+    assert runner.run(None, 0.1).payload_contact_force == 0.0
+    mask = np.zeros(world.model.ngeom, dtype=bool)
+    mask[list(world.objects[0].geom_ids)] = True
+    runner.payload = mask
+    weight = world.objects[0].definition.mass * 9.81
+    assert runner.run(None, 0.1).payload_contact_force == pytest.approx(weight, rel=0.3)
+    g = top_grasp(world.objects[0], rx60.capabilities)
+    res = GraspExecutor(robot).execute(g.tcp, g.aperture)
+    assert res.ground_truth.truth is Truth.HELD
+    assert res.ground_truth.carry_contact_force < 0.2 * weight  # it touched nothing on the way
