@@ -78,8 +78,8 @@ class GroundTruth:
         surface_contact: the robot touched the floor or table at any time.
         self_contact: the robot touched itself at any time.
         carry_contact_force: largest sum of the contact normal forces on the carried object
-            from other objects and the surfaces while it was carried (phases ``carry`` and
-            ``lower``; in ``lower`` the drop zone's own heap counts too) [N].
+            from other objects and the surfaces during the ``carry`` phase (up and across,
+            not the ``lower`` onto the drop zone's heap) [N].
     """
 
     truth: Truth = Truth.NONE

@@ -17,8 +17,9 @@ from ega.sim_embodiment import in_drop_zone
 
 APPROACH_PHASES = frozenset({"to_approach", "approach"})
 """Phases in which a robot contact counts as a true collision."""
-CARRY_PHASES = frozenset({"carry", "lower"})
-"""Phases in which the held object's contacts are tracked."""
+CARRY_PHASES = frozenset({"carry"})
+"""Phases in which the held object's contacts are tracked (not ``lower``: there it is set
+down on the drop zone's heap)."""
 MOVED_DISTANCE = 0.01
 """An object moved when its origin shifted more than this [m] ..."""
 MOVED_ANGLE = np.radians(10.0)
