@@ -5,7 +5,9 @@ intermediate result, :meth:`StereoBackend.perceive` only the :class:`~ega.primit
 (world frame, colour sides as defined in ``ega.primitives``, ``pixel`` = left-image source).
 Beside the edges, the stage ``dense`` matches the rectified pair densely (SGBM,
 :mod:`~ega.vision_backends.stereo.dense`) and attaches the depth as the set's ``surface``
-(``source="disparity"``, the rectified left camera; ``dense.enabled=false`` skips it).
+(``source="disparity"``, the rectified left camera; ``dense.enabled=false`` skips it). Left
+primitives the edge matcher leaves unmatched take the dense depth where it is unambiguous and,
+at a depth jump, a match of their near side (:mod:`~ega.vision_backends.stereo.occluding`).
 """
 
 from __future__ import annotations
