@@ -11,10 +11,11 @@ its parents is empty at the grasp plane (the closed fingers go down there and op
 - EGA 3 and 4 only where the finger that goes inside or below has room (a rim, a thin wall):
   that finger's path must be *seen* free (the camera looked through it), not merely unknown.
 
-EGA 1 also needs its jaws clear of the measured surface points at their full resolution
-(:func:`jaws_clear`): where the object reaches beyond its edges within a jaw's width (a cup or
-mug wider than the hand, grasped across a chord of its rim), the fingers come down on it,
-though the voxels there lie within the contact exemption below.
+EGA 1 also needs its jaws clear of the measured surface points themselves, not their voxels
+(:func:`jaws_clear`; the points the map was built from, every few pixels): where the object
+reaches beyond its edges within a jaw's width (a cup or mug wider than the hand, grasped
+across a chord of its rim), the fingers come down on it, though the voxels there lie within
+the contact exemption below.
 
 Cells within ``contact_radius`` of the grasp's own contours (the edges it grasps) do not count
 for the fingertips' paths — for a closing grasp only the part of those contours between the

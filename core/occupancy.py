@@ -101,7 +101,8 @@ class OccupancyMap:
         self.surface_points = (np.zeros((0, 3)) if surface_points is None
                                else np.asarray(surface_points, dtype=float).reshape(-1, 3))
         """(P, 3) the measured surface points behind the ``SURFACE`` voxels, off the supports
-        [m] (finer than the voxels, for :func:`ega.clearance.jaws_clear`)."""
+        [m], as sampled for the map (every few pixels: a median 3.9 mm apart on a pile from
+        the rx60 rig), not snapped to voxels, for :func:`ega.clearance.jaws_clear`."""
 
     @property
     def shape(self) -> tuple[int, int, int]:

@@ -69,6 +69,15 @@ def sample(img: NDArray, u: NDArray, v: NDArray) -> NDArray[np.float32]:
     return flat[:n].reshape(*shape, *channels)
 
 
+def nearest_pixel(uv: NDArray, shape: tuple[int, ...]) -> tuple[NDArray[np.int64],
+                                                                 NDArray[np.int64]]:
+    """(u, v) integer indices of the pixels nearest to ``uv`` (N, 2) [px], clipped into an
+    image of ``shape`` (H, W, ...)."""
+    h, w = shape[:2]
+    return (np.clip(np.rint(uv[:, 0]).astype(np.int64), 0, w - 1),
+            np.clip(np.rint(uv[:, 1]).astype(np.int64), 0, h - 1))
+
+
 def noise_threshold(amplitude: NDArray, k: float, median: float | None = None) -> float:
     """T = μ + k·σ of the amplitude of noise, from a Rayleigh fit to the median amplitude
     (Kovesi's estimate: most pixels carry only noise), in the amplitude's units; ``median``

@@ -13,6 +13,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ega.vision_backends.stereo.extract import Primitives2D
+from ega.vision_backends.stereo.idim import nearest_pixel
 from ega.vision_backends.stereo.params import MatchParams
 
 F64 = NDArray[np.float64]
@@ -124,9 +125,7 @@ def match(pl: Primitives2D, pr: Primitives2D, focal: float, baseline: float,
     il, ir, disparity = il[ok], ir[ok], disparity[ok]
     if prior is not None and len(il):
         lo_map, hi_map = prior
-        h, w = lo_map.shape
-        u = np.clip(np.rint(pl.uv[il, 0]).astype(np.int64), 0, w - 1)
-        v = np.clip(np.rint(pl.uv[il, 1]).astype(np.int64), 0, h - 1)
+        u, v = nearest_pixel(pl.uv[il], lo_map.shape)
         lo, hi = lo_map[v, u], hi_map[v, u]
         ok = ~np.isfinite(lo) | ((disparity >= lo - p.prior_tolerance)
                                  & (disparity <= hi + p.prior_tolerance))

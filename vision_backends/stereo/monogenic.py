@@ -121,7 +121,7 @@ def _strongest(channels: tuple[tuple[F32, F32, F32], ...]) -> Monogenic:
     best = np.argmax(amp, axis=0)[None]
     f, h1, h2 = (np.take_along_axis(np.stack([c[k] for c in channels]), best, 0)[0]
                  for k in range(3))
-    return _assemble(f, h1, h2)
+    return _assemble(f, h1, h2, np.take_along_axis(amp, best, 0)[0])
 
 
 def _monogenic(img: F32, p: FilterParams) -> tuple[F32, F32, F32]:
@@ -140,9 +140,11 @@ def _monogenic(img: F32, p: FilterParams) -> tuple[F32, F32, F32]:
     return f, h1, h2
 
 
-def _assemble(f: F32, h1: F32, h2: F32) -> Monogenic:
-    """Amplitude, normal and phase of the responses (see :class:`Monogenic`)."""
-    amplitude = np.sqrt(f * f + h1 * h1 + h2 * h2)
+def _assemble(f: F32, h1: F32, h2: F32, amplitude: F32 | None = None) -> Monogenic:
+    """Amplitude (when not given), normal and phase of the responses (see
+    :class:`Monogenic`)."""
+    if amplitude is None:
+        amplitude = np.sqrt(f * f + h1 * h1 + h2 * h2)
     normal = np.arctan2(h2, h1)  # mod π below; np.mod is ~10× slower than this
     np.add(normal, np.float32(np.pi), out=normal, where=normal < 0)
     normal[normal >= np.float32(np.pi)] = 0.0  # atan2 = π, and float32 rounding of −0⁻ + π

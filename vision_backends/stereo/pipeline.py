@@ -29,7 +29,7 @@ from ega.timing import StageTimer
 from ega.vision_backends.stereo.contours import link_contours
 from ega.vision_backends.stereo.dense import DenseDepth, dense_depth, disparity_window
 from ega.vision_backends.stereo.extract import Primitives2D, extract_primitives
-from ega.vision_backends.stereo.idim import intrinsic_dimensionality
+from ega.vision_backends.stereo.idim import intrinsic_dimensionality, nearest_pixel
 from ega.vision_backends.stereo.match import Matches, match
 from ega.vision_backends.stereo.monogenic import monogenic
 from ega.vision_backends.stereo.occluding import near_side_disparity
@@ -82,9 +82,7 @@ def _near_side(rect: Rectification, pl: Primitives2D, left: NDArray[np.uint8],
     near side (:mod:`~ega.vision_backends.stereo.occluding`)."""
     r = p.recon
     rest = np.setdiff1d(np.arange(len(pl)), rec.source[:, 0])
-    h, w = full.shape
-    u = np.clip(np.rint(pl.uv[rest, 0]).astype(np.int64), 0, w - 1)
-    v = np.clip(np.rint(pl.uv[rest, 1]).astype(np.int64), 0, h - 1)
+    u, v = nearest_pixel(pl.uv[rest], full.shape)
     low, high = prior[0][v, u].astype(np.float64), prior[1][v, u].astype(np.float64)
     with np.errstate(invalid="ignore"):
         at_jump = np.isfinite(low) & np.isfinite(high) & (high - low > r.dense_spread)

@@ -18,6 +18,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ega.vision_backends.stereo.extract import Primitives2D
+from ega.vision_backends.stereo.idim import nearest_pixel
 from ega.vision_backends.stereo.match import Matches
 from ega.vision_backends.stereo.params import ReconParams
 
@@ -190,10 +191,7 @@ def from_dense(P1: F64, pl: Primitives2D, left: NDArray[np.int64], disparity: ND
     measured and its neighbourhood spans at most ``params.dense_spread`` (no depth jump);
     see :func:`at_disparities`."""
     p = params or ReconParams()
-    h, w = disparity.shape
-    uv = pl.uv[left]
-    u = np.clip(np.rint(uv[:, 0]).astype(np.int64), 0, w - 1)
-    v = np.clip(np.rint(uv[:, 1]).astype(np.int64), 0, h - 1)
+    u, v = nearest_pixel(pl.uv[left], disparity.shape)
     d = disparity[v, u]
     ok = np.isfinite(d) & (d > 0) & (spread[v, u] <= p.dense_spread)
     return at_disparities(P1, pl, left[ok], d[ok], disparity, np.zeros((int(ok.sum()), 2)),
@@ -212,7 +210,6 @@ def at_disparities(P1: F64, pl: Primitives2D, left: NDArray[np.int64], d: F64,
     ``dense_direction_sigma``; confidence half the 2D one. ``source[:, 1]`` is −1 (no right
     primitive)."""
     p = params or ReconParams()
-    h, w = disparity.shape
     z = focal * baseline / np.where(d > 0, d, np.nan)
     keep = np.isfinite(z) & (z >= z_range[0]) & (z <= z_range[1])
     left, d, z, offset = left[keep], d[keep], z[keep], offset[keep]
@@ -226,8 +223,7 @@ def at_disparities(P1: F64, pl: Primitives2D, left: NDArray[np.int64], d: F64,
     for sign in (-1.0, 1.0):
         q = uv + sign * p.dense_step * tangent
         probe = q + offset
-        qu = np.clip(np.rint(probe[:, 0]).astype(np.int64), 0, w - 1)
-        qv = np.clip(np.rint(probe[:, 1]).astype(np.int64), 0, h - 1)
+        qu, qv = nearest_pixel(probe, disparity.shape)
         dq = disparity[qv, qu]
         zq = np.where(np.isfinite(dq) & (np.abs(dq - d) <= p.dense_spread), focal * baseline
                       / np.where(dq > 0, dq, 1.0), z)  # a jump or a hole: the same depth
