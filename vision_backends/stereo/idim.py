@@ -15,7 +15,7 @@ import cv2
 import numpy as np
 from numpy.typing import NDArray
 
-from ega.vision_backends.stereo.monogenic import Monogenic
+from ega.vision_backends.stereo.monogenic import Monogenic, normal_orientation
 from ega.vision_backends.stereo.params import IDimParams
 
 F32 = NDArray[np.float32]
@@ -136,7 +136,7 @@ def intrinsic_dimensionality(mono: Monogenic, wavelength: float,
     # Non-maximum suppression of A along the normal θ_n (bilinear neighbours at ±1 px), at the
     # i1D-dominant pixels only (the others cannot be candidates).
     vs, us = np.nonzero(dominant)
-    normal = mono.normal[vs, us]
+    normal = normal_orientation(mono.h1[vs, us], mono.h2[vs, us])
     nu, nv = np.cos(normal), np.sin(normal)
     u, v = us.astype(np.float32), vs.astype(np.float32)
     a0 = a[vs, us]

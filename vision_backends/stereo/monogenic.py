@@ -9,7 +9,7 @@ and −π/2 on a bright→dark step.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cached_property, lru_cache
 
 import numpy as np
 import scipy.fft as sfft
@@ -29,16 +29,37 @@ class Monogenic:
         h1, h2: Riesz components along u (right) and v (down).
         amplitude: A = √(f_b² + h₁² + h₂²).
         normal: θ_n = atan2(h₂, h₁) mod π ∈ [0, π) [rad], the orientation of the structure's
-            normal (measured from +u towards +v, i.e. clockwise on screen).
-        phase: ω = atan2(h₁ cos θ_n + h₂ sin θ_n, f_b) ∈ (−π, π] [rad], relative to θ_n.
+            normal (measured from +u towards +v, i.e. clockwise on screen); computed on first
+            use (the pipeline needs it only at a few pixels: :func:`normal_orientation`).
+        phase: ω = atan2(h₁ cos θ_n + h₂ sin θ_n, f_b) ∈ (−π, π] [rad], relative to θ_n;
+            computed on first use.
     """
 
     even: F32
     h1: F32
     h2: F32
     amplitude: F32
-    normal: F32
-    phase: F32
+
+    @cached_property
+    def normal(self) -> F32:
+        """θ_n of every pixel (see the class docstring)."""
+        return normal_orientation(self.h1, self.h2)
+
+    @cached_property
+    def phase(self) -> F32:
+        """ω of every pixel (see the class docstring)."""
+        normal = self.normal
+        h1, h2 = self.h1, self.h2
+        return np.arctan2(h1 * np.cos(normal) + h2 * np.sin(normal),
+                          self.even).astype(np.float32)
+
+
+def normal_orientation(h1: F32, h2: F32) -> F32:
+    """θ_n = atan2(h₂, h₁) mod π ∈ [0, π) of Riesz components of any shape (float32)."""
+    normal = np.arctan2(h2, h1)  # mod π below; np.mod is ~10× slower than this
+    np.add(normal, np.float32(np.pi), out=normal, where=normal < 0)
+    normal[normal >= np.float32(np.pi)] = 0.0  # atan2 = π, and float32 rounding of −0⁻ + π
+    return normal
 
 
 def luminance(rgb: NDArray) -> F32:
@@ -116,12 +137,16 @@ def monogenic(image: NDArray, params: FilterParams | None = None) -> Monogenic:
 
 
 def _strongest(channels: tuple[tuple[F32, F32, F32], ...]) -> Monogenic:
-    """The monogenic signal of the channel with the largest amplitude at each pixel."""
-    amp = np.stack([np.sqrt(f * f + h1 * h1 + h2 * h2) for f, h1, h2 in channels])
-    best = np.argmax(amp, axis=0)[None]
-    f, h1, h2 = (np.take_along_axis(np.stack([c[k] for c in channels]), best, 0)[0]
-                 for k in range(3))
-    return _assemble(f, h1, h2, np.take_along_axis(amp, best, 0)[0])
+    """The monogenic signal of the channel with the largest amplitude at each pixel (the first
+    such channel on ties, as ``argmax``); built in the first channel's arrays."""
+    f, h1, h2 = channels[0]
+    amp = _amplitude(f, h1, h2)
+    for g, g1, g2 in channels[1:]:
+        a = _amplitude(g, g1, g2)
+        better = a > amp
+        for out, src in ((f, g), (h1, g1), (h2, g2), (amp, a)):
+            np.copyto(out, src, where=better)
+    return Monogenic(f, h1, h2, amp)
 
 
 def _monogenic(img: F32, p: FilterParams) -> tuple[F32, F32, F32]:
@@ -140,13 +165,11 @@ def _monogenic(img: F32, p: FilterParams) -> tuple[F32, F32, F32]:
     return f, h1, h2
 
 
-def _assemble(f: F32, h1: F32, h2: F32, amplitude: F32 | None = None) -> Monogenic:
-    """Amplitude (when not given), normal and phase of the responses (see
-    :class:`Monogenic`)."""
-    if amplitude is None:
-        amplitude = np.sqrt(f * f + h1 * h1 + h2 * h2)
-    normal = np.arctan2(h2, h1)  # mod π below; np.mod is ~10× slower than this
-    np.add(normal, np.float32(np.pi), out=normal, where=normal < 0)
-    normal[normal >= np.float32(np.pi)] = 0.0  # atan2 = π, and float32 rounding of −0⁻ + π
-    phase = np.arctan2(h1 * np.cos(normal) + h2 * np.sin(normal), f).astype(np.float32)
-    return Monogenic(f, h1, h2, amplitude, normal, phase)
+def _amplitude(f: F32, h1: F32, h2: F32) -> F32:
+    """A = √(f² + h₁² + h₂²), elementwise."""
+    return np.sqrt(f * f + h1 * h1 + h2 * h2)
+
+
+def _assemble(f: F32, h1: F32, h2: F32) -> Monogenic:
+    """The :class:`Monogenic` of the responses (amplitude computed here)."""
+    return Monogenic(f, h1, h2, _amplitude(f, h1, h2))

@@ -67,18 +67,20 @@ def near_side_disparity(left: NDArray[np.uint8], right: NDArray[np.uint8], uv: F
         return out, score, nf
     shifts = np.where(ok, start, 0.0)[:, None] + p.near_side_step * np.arange(j_max)[None, :]
     rows = np.flatnonzero(ok)
+    rows = rows[np.argsort(steps[rows], kind="stable")]  # similar search lengths together
     zncc = np.full((n, j_max), -np.inf)
-    for k0 in range(0, len(rows), 64):  # bounded memory: 64 primitives × j_max shifts at once
+    for k0 in range(0, len(rows), 64):  # bounded memory: 64 primitives × their shifts at once
         k = rows[k0:k0 + 64]
-        q_u = pts[k, None, :, 0] - shifts[k, :, None]
+        j_k = int(steps[k].max())
+        q_u = pts[k, None, :, 0] - shifts[k, :j_k, None]
         q_v = np.broadcast_to(pts[k, None, :, 1], q_u.shape)
-        b = sample(rf, q_u, q_v).reshape(len(k), j_max, 3 * s).astype(np.float64)
+        b = sample(rf, q_u, q_v).reshape(len(k), j_k, 3 * s).astype(np.float64)
         b -= b.mean(axis=2, keepdims=True)
         num = np.einsum("kjs,ks->kj", b, a[k])
         den = np.linalg.norm(b, axis=2) * a_norm[k, None]
         z = num / np.maximum(den, 1e-9)
-        z[np.arange(j_max)[None, :] >= steps[k, None]] = -np.inf
-        zncc[k] = z
+        z[np.arange(j_k)[None, :] >= steps[k, None]] = -np.inf
+        zncc[k, :j_k] = z
     best = np.argmax(zncc, axis=1)
     peak = zncc[np.arange(n), best]
     left_z = zncc[np.arange(n), np.maximum(best - 1, 0)]

@@ -112,19 +112,26 @@ def refine_directions(P1: F64, X: F64, t: F64, uv_l: F64, th_l: F64,
         return out
     normals = back_planes(P1, uv_l, th_l)[:, :3]
     normals /= np.linalg.norm(normals, axis=1, keepdims=True)
-    for contour in contours:
-        n = len(contour)
-        if n < 3:
-            continue
-        for k in range(n):
-            idx = contour[max(0, k - window):min(n, k + window + 1)]
-            pts = X[idx] - X[idx].mean(axis=0)
-            axis = np.linalg.svd(pts, full_matrices=False)[2][0]
-            i = contour[k]
-            axis = axis - (axis @ normals[i]) * normals[i]
-            norm = np.linalg.norm(axis)
-            if norm > 1e-9:
-                out[i] = axis / norm
+    usable = [c for c in contours if len(c) >= 3]  # disjoint, as link_contours makes them
+    if usable:
+        # every window as its start in the concatenated contours and its length
+        lengths = np.array([len(c) for c in usable])
+        offsets = np.repeat(np.cumsum(lengths) - lengths, lengths)
+        k = np.arange(lengths.sum()) - offsets  # position within its contour
+        end = np.repeat(lengths, lengths)
+        start = offsets + np.maximum(0, k - window)
+        size = offsets + np.minimum(end, k + window + 1) - start
+        members = np.concatenate(usable)
+        for m in np.unique(size):  # one batch of SVDs per window length
+            sel = np.flatnonzero(size == m)
+            pts = X[members[start[sel, None] + np.arange(m)]]
+            pts = pts - pts.mean(axis=1, keepdims=True)
+            axis = np.linalg.svd(pts, full_matrices=False)[2][:, 0]
+            i = members[sel]
+            axis = axis - (axis * normals[i]).sum(axis=1, keepdims=True) * normals[i]
+            norm = np.linalg.norm(axis, axis=1)
+            ok = norm > 1e-9
+            out[i[ok]] = axis[ok] / norm[ok, None]
     return align_with_image(P1, X, out, th_l)
 
 
