@@ -70,9 +70,11 @@ def winner_take_all(uv: NDArray[np.int64], score: NDArray, radius: float,
     dv, du = np.mgrid[-r:r + 1, -r:r + 1]
     disk = (du * du + dv * dv) < radius * radius
     taken = np.zeros((shape[0] + 2 * r, shape[1] + 2 * r), dtype=bool)
+    order = np.argsort(-np.asarray(score), kind="stable")
     accepted = []
-    for k in np.argsort(-np.asarray(score), kind="stable"):
-        u, v = int(uv[k, 0]), int(uv[k, 1])
+    # plain Python ints in the loop: numpy scalar indexing costs more than the test itself
+    for k, u, v in zip(order.tolist(), uv[order, 0].tolist(), uv[order, 1].tolist(),
+                       strict=True):
         if taken[v + r, u + r]:
             continue
         accepted.append(k)

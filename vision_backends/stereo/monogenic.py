@@ -11,6 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from functools import cached_property, lru_cache
 
+import cv2
 import numpy as np
 import scipy.fft as sfft
 from numpy.typing import NDArray
@@ -140,13 +141,14 @@ def _strongest(channels: tuple[tuple[F32, F32, F32], ...]) -> Monogenic:
     """The monogenic signal of the channel with the largest amplitude at each pixel (the first
     such channel on ties, as ``argmax``); built in the first channel's arrays."""
     f, h1, h2 = channels[0]
-    amp = _amplitude(f, h1, h2)
+    best = [f, h1, h2, _amplitude(f, h1, h2)]
     for g, g1, g2 in channels[1:]:
         a = _amplitude(g, g1, g2)
-        better = a > amp
-        for out, src in ((f, g), (h1, g1), (h2, g2), (amp, a)):
-            np.copyto(out, src, where=better)
-    return Monogenic(f, h1, h2, amp)
+        better = (a > best[3]).view(np.uint8)
+        # OpenCV's masked copy, in place: several times faster than np.copyto(where=...)
+        best = [np.asarray(cv2.copyTo(src, better, dst))
+                for dst, src in zip(best, (g, g1, g2, a), strict=True)]
+    return Monogenic(*best)
 
 
 def _monogenic(img: F32, p: FilterParams) -> tuple[F32, F32, F32]:
