@@ -27,7 +27,7 @@ def near_side_normals(uv: F64, theta: F64, disparity: NDArray, offset: float) ->
     """(N, 2) unit image normals of the primitives (uv, θ) pointing to their near side: the
     side where ``disparity`` (H, W) [px, NaN = none], ``offset`` px off the edge, is larger."""
     n = np.column_stack([np.sin(theta), -np.cos(theta)])
-    filled = np.where(np.isfinite(disparity), disparity, -1.0).astype(np.float32)
+    filled = np.where(np.isfinite(disparity), disparity, -1.0).astype(np.float32, copy=False)
     plus = sample(filled, uv[:, 0] + offset * n[:, 0], uv[:, 1] + offset * n[:, 1])
     minus = sample(filled, uv[:, 0] - offset * n[:, 0], uv[:, 1] - offset * n[:, 1])
     return np.where((plus >= minus)[:, None], n, -n)
