@@ -38,6 +38,19 @@ class SurfaceBox:
     size: tuple[float, float, float]
 
 
+def support_height(surfaces: Sequence[SurfaceBox], point: ArrayLike) -> float:
+    """Top height [m] of the highest surface under ``point`` (3,) [m] whose top is not above it
+    (what an object at ``point`` stands on); −inf when none is."""
+    x, y, z = (float(v) for v in np.asarray(point, float)[:3])
+    best = -np.inf
+    for box in surfaces:
+        (cx, cy, cz), (sx, sy, sz) = box.centre, box.size
+        top = cz + sz / 2
+        if abs(x - cx) <= sx / 2 and abs(y - cy) <= sy / 2 and top <= z + 1e-9:
+            best = max(best, top)
+    return best
+
+
 FLOOR = SurfaceBox((0.0, 0.0, -0.05), (6.0, 6.0, 0.1))
 """The floor as a 10 cm slab whose top is the plane z = 0."""
 

@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ega.collision import FLOOR, SurfaceBox
+from ega.collision import FLOOR, SurfaceBox, support_height
 from ega.errors import EgaError
 from ega.filters import FilterParams, GraspFilter, in_box
 from ega.geometry.oppositions import Oppositions
@@ -351,7 +351,9 @@ class Exploration:
                     aimed_at = nearest_object(world, grasps.position[k])
                     with timer.stage("execution"):
                         result = executor.execute(grasps.tcp[k], float(grasps.aperture[k]),
-                                                  int(grasps.sense[k]), filtered.paths[k])
+                                                  int(grasps.sense[k]), filtered.paths[k],
+                                                  crossing=_crossing(grasps.tcp[k], filtered,
+                                                                     surfaces))
                     label = result.label.value
                     truth = result.ground_truth
                     memory.record_attempt(
@@ -460,6 +462,21 @@ class Exploration:
         occ = getattr(filtered, "occupancy", None)
         window = None if occ is None else prims.surface.window_of(occ.lower, occ.upper)
         return crop_surface(prims.surface, window)
+
+
+def _crossing(tcp: NDArray[np.float64], filtered: Any, surfaces: list[SurfaceBox]
+              ) -> float | None:
+    """The carry's crossing height for a grasp at ``tcp`` over what the capture's occupancy map
+    saw (None without a map: the paper's edges-only world carries as before)."""
+    from ega.execution.executor import crossing_height
+
+    occ = getattr(filtered, "occupancy", None)
+    if occ is None or not len(occ.surface_points):
+        return None
+    support = support_height(surfaces, tcp[:3, 3])
+    if not np.isfinite(support):
+        return None
+    return crossing_height(tcp, occ.surface_points, support)
 
 
 def world_digest(world: Any) -> str:

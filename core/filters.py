@@ -59,8 +59,10 @@ class FilterParams:
     planner: PlannerOptions = field(default_factory=PlannerOptions)
     straight_approach: bool = True
     """Reachable also means the straight approach (approach pose → grasp pose along Z_TCP)
-    has an IK solution at every waypoint, as the executor moves it; a hand whose wrist allows
-    only a narrow window of orientations often reaches both poses but not the line between."""
+    has an IK solution at every waypoint, as the executor moves it, and none of them is in
+    self-collision; a hand whose wrist allows only a narrow window of orientations often
+    reaches both poses but not the line between, and an arm beside a torso (ARMAR-III) can end
+    it with the upper arm against the torso."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -231,8 +233,11 @@ class GraspFilter:
 
 def _straight_end(kin: Kinematics, q_approach: NDArray, T: NDArray) -> NDArray | None:
     """The grasp configuration at the end of the straight approach from ``q_approach`` to the
-    TCP pose ``T`` (IK per waypoint, as executed), or None when a waypoint has none."""
-    from ega.execution.trajectory import cartesian_path
+    TCP pose ``T`` (IK per waypoint, as executed), or None when a waypoint has none or the
+    approach puts the robot in self-collision (the executor refuses such a path)."""
+    from ega.execution.trajectory import cartesian_path, path_self_collides
 
     path = cartesian_path(kin, q_approach, T)
-    return None if path is None else path[-1]
+    if path is None or path_self_collides(kin, path):
+        return None
+    return path[-1]

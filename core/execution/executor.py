@@ -44,10 +44,11 @@ class ExecutionConfig:
         hold_time: how long the object is held still before the aperture is read again [s].
         settle_time: longest wait for the arm to stop after a motion [s].
         carry: carry the object to the drop zone and release it there.
-        carry_rise: the carry goes up, across and down: the TCP crosses over at this height
-            above the drop pose [m], so what hangs below the hand (a pot held by its rim
-            hangs 8 cm) clears the objects still on the table. A straight line is used where
-            the arm cannot follow those three legs.
+        carry_rise: the carry goes up, across and down: the TCP crosses over at least this
+            height above the drop pose [m], and, given the attempt's ``crossing`` height (what
+            the capture saw), high enough that what hangs below the hand clears it. Where the
+            arm cannot rise that far, the highest crossing it can follow is taken; a straight
+            line where it cannot follow the three legs at all.
         back_off: distance backed off along −Z_TCP after a collision [m] (default: the
             embodiment's approach distance).
     """
@@ -68,6 +69,67 @@ def thresholds_for(robot: SimRobot, config: ExecutionConfig) -> CollisionThresho
     if config.thresholds is not None:
         return config.thresholds
     return robot.interface.ft_thresholds or DEFAULT_THRESHOLDS
+
+
+CROSSING_STEP = 0.03
+"""Step [m] between the crossing heights a carry tries, from the highest it reaches down."""
+
+
+def crossing_stops(heights: NDArray[np.float64], most: int = 8) -> list[int]:
+    """Waypoints of a rise to cross over from, highest first [indices into ``heights``, the
+    TCP heights along the rise, m]: the top, then one every :data:`CROSSING_STEP` lower (at
+    most ``most``; the start, not risen at all, last)."""
+    stops = [len(heights) - 1]
+    for i in range(len(heights) - 2, -1, -1):
+        if heights[stops[-1]] - heights[i] >= CROSSING_STEP - 1e-9:
+            stops.append(i)
+    if stops[-1] != 0:
+        stops.append(0)
+    return stops[:most - 1] + [0] if len(stops) > most else stops
+
+
+RISE_DRIFT = 0.03
+"""Farthest the TCP may stray from the vertical [m] on a rise or a lowering bent in joint
+space."""
+BENT_SAG = 0.01
+"""Deepest a crossing bent in joint space may sag below the crossing height [m]."""
+RISE_TURNS = tuple(np.radians([0.0, 45.0, -45.0, 90.0, -90.0]))
+"""Turns of the grasp's orientation about the vertical a carry's rise tries [rad]."""
+
+
+def _yawed(T: NDArray[np.float64], angle: float) -> NDArray[np.float64]:
+    """``T`` turned about the world's vertical through its origin by ``angle`` [rad]."""
+    c, s = np.cos(angle), np.sin(angle)
+    out = T.copy()
+    out[:3, :3] = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]) @ T[:3, :3]
+    return out
+
+
+def _posed(where: NDArray[np.float64], turned_as: NDArray[np.float64],
+           height: float | None = None) -> NDArray[np.float64]:
+    """The pose at ``where``'s position (at ``height`` [m] when given) with ``turned_as``'s
+    orientation."""
+    T = where.copy()
+    T[:3, :3] = turned_as[:3, :3]
+    if height is not None:
+        T[2, 3] = height
+    return T
+
+
+def crossing_height(tcp: NDArray[np.float64], seen: NDArray[np.float64], support: float,
+                    clearance: float = 0.03) -> float | None:
+    """Lowest TCP height [m] at which an object grasped at ``tcp`` crosses over the scene.
+
+    The object stood on the ``support`` (its top height [m]) below the grasp, so it hangs at
+    most ``tcp``'s height above it below the TCP; its lowest point must pass ``clearance``
+    [m] above the highest of the ``seen`` (N, 3) points (the 99.5th percentile, so a stray
+    stereo point does not send the arm up). None without seen points."""
+    pts = np.asarray(seen, float).reshape(-1, 3)
+    z = pts[np.isfinite(pts[:, 2]), 2]
+    if z.size == 0:
+        return None
+    hang = max(float(tcp[2, 3]) - float(support), 0.0)
+    return float(np.percentile(z, 99.5)) + hang + clearance
 
 
 class _Collision(Exception):
@@ -92,15 +154,20 @@ class GraspExecutor:
         self.speeds = np.asarray(robot.embodiment.joint_speeds, float)
         self._truth: TruthTracker | None = None
         self._sense = 1
+        self._crossing: float | None = None
 
     # --- public ----------------------------------------------------------------------------
 
     def execute(self, tcp: NDArray[np.float64], aperture: float, sense: int = 1,
-                path: NDArray[np.float64] | None = None) -> AttemptResult:
+                path: NDArray[np.float64] | None = None, crossing: float | None = None
+                ) -> AttemptResult:
         """One attempt at grasp ``tcp`` (4×4 T_world_tcp [m]) with initial ``aperture`` [m];
         ``sense`` 1 closes, −1 (EGA 2) opens; ``path``: optional (K, n) joint path from the
         current configuration to the approach pose (a planner's), else a straight line in
-        joint space."""
+        joint space; ``crossing``: lowest TCP height [m] at which the held object clears the
+        seen scene on its way to the drop zone (:func:`crossing_height`), None: only
+        ``carry_rise`` above the drop pose."""
+        self._crossing = crossing
         w = self.robot.world
         state0 = get_state(w.model, w.data)
         truth = TruthTracker(self.robot)
@@ -245,23 +312,84 @@ class GraspExecutor:
     def _over_the_top(self, q: NDArray[np.float64], here: NDArray[np.float64],
                       goal: NDArray[np.float64]
                       ) -> tuple[NDArray[np.float64], NDArray[np.float64]] | None:
-        """Joint waypoints up (keeping the orientation) and across at the crossing height
-        (turning to the drop orientation), then down to ``goal`` (the second array, a phase of
-        its own: touching the heap in the drop zone there is setting down, not a collision);
-        None if a leg has no IK."""
+        """Joint waypoints up and across at the crossing height, then down to ``goal`` (the
+        second array, a phase of its own: touching the heap in the drop zone there is setting
+        down, not a collision); None if no crossing works.
+
+        The hand rises towards the wanted crossing (``carry_rise`` above the drop pose, and
+        ``crossing``) in a straight line as far as it gets, with the grasp's orientation turned
+        about the vertical by one of :data:`RISE_TURNS` (the held object hangs the same) or the
+        drop's. An arm that needs another configuration up there gets there in joint space
+        (:meth:`_bent_leg`: the TCP never goes down and stays near the vertical). From the
+        highest rise it crosses over and lowers, turning to the drop orientation or keeping its
+        own (the drop zone does not care), in a straight line or bent (never lower than the
+        crossing); or from :data:`CROSSING_STEP` lower, and so on."""
         rise = self.config.carry_rise
         if rise <= 0:
             return None
-        top = max(float(here[2, 3]), float(goal[2, 3]) + rise)
-        up, over = here.copy(), goal.copy()
-        up[2, 3] = over[2, 3] = top
-        legs = [np.asarray(q, float)[None]]
-        for target in (up, over, goal):
-            leg = cartesian_path(self.kin, legs[-1][-1], target, self.config.motion)
-            if leg is None:
-                return None
-            legs.append(leg if target is goal else leg[1:])
-        return np.vstack(legs[:3]), legs[3]
+        z_here, z_goal = float(here[2, 3]), float(goal[2, 3])
+        wanted = max(z_here, z_goal + rise, -np.inf if self._crossing is None else self._crossing)
+        q0 = np.asarray(q, float)
+        motion = self.config.motion
+        rises = []
+        for turned in [*(_yawed(here, a) for a in RISE_TURNS), goal]:
+            rising = cartesian_path(self.kin, q0, _posed(here, turned, wanted), motion,
+                                    partial=True)
+            assert rising is not None
+            rises.append(rising)
+            if self.kin.fk(rising[-1])[2, 3] >= wanted - 1e-3:
+                break
+        else:
+            bent = self._bent_leg(q0, _posed(here, here, wanted), rising=True)
+            if bent is not None:
+                rises.append(bent)
+        tops = [np.array([self.kin.fk(qk)[2, 3] for qk in r]) for r in rises]
+        for k in np.argsort([-t[-1] for t in tops], kind="stable"):
+            rising, heights = rises[k], tops[k]
+            for i in crossing_stops(heights):
+                top = float(heights[i])
+                for crossing_as in (goal, self.kin.fk(rising[i])):
+                    over = _posed(goal, crossing_as, top)
+                    across = cartesian_path(self.kin, rising[i], over, motion)
+                    if across is None:
+                        across = self._bent_leg(rising[i], over, above=top - BENT_SAG)
+                    if across is None:
+                        continue
+                    lowered = _posed(goal, self.kin.fk(across[-1]))
+                    down = cartesian_path(self.kin, across[-1], lowered, motion)
+                    if down is None:
+                        down = self._bent_leg(across[-1], lowered, rising=False)
+                    if down is not None:
+                        return np.vstack([q0[None], rising[1:i + 1], across[1:]]), down
+        return None
+
+    def _bent_leg(self, q: NDArray[np.float64], target: NDArray[np.float64], *,
+                  rising: bool | None = None, above: float | None = None
+                  ) -> NDArray[np.float64] | None:
+        """Joint waypoints from ``q`` to an IK solution of ``target`` turned about the vertical
+        (every 30°, the least turn first), for an arm that cannot follow the straight line from
+        its configuration: accepted when, along the joint-space line, the TCP never goes down
+        (``rising`` True) or up (False) and strays at most :data:`RISE_DRIFT` from the vertical,
+        or stays above ``above`` [m]; None if no turn is accepted."""
+        jump = 0.5 * self.config.motion.max_joint_jump
+        for angle in sorted(np.radians(np.arange(-180.0, 180.0, 30.0)), key=abs):
+            ik = self.kin.ik(_yawed(target, float(angle)), seed=q, max_attempts=3)
+            if not ik.success:
+                continue
+            n = max(int(np.ceil(np.abs(ik.q - q).max() / jump)), 1)
+            path = q + (ik.q - q) * np.linspace(0.0, 1.0, n + 1)[:, None]
+            tcp = np.array([self.kin.fk(qk)[:3, 3] for qk in path])
+            ok = True
+            if rising is not None:
+                dz = np.diff(tcp[:, 2]) * (1.0 if rising else -1.0)
+                vertical = tcp[0, :2] if rising else tcp[-1, :2]
+                ok = bool(np.all(dz > -1e-3)) and float(
+                    np.linalg.norm(tcp[:, :2] - vertical, axis=1).max()) <= RISE_DRIFT
+            if above is not None:
+                ok = ok and float(tcp[:, 2].min()) >= above
+            if ok:
+                return path
+        return None
 
     def _release_and_home(self, res: AttemptResult, truth: TruthTracker, tcp_retreat: float,
                           released_key: str | None = None) -> None:

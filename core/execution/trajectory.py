@@ -149,11 +149,13 @@ def peak_speeds(path: TimedPath, dt: float = 0.002) -> NDArray[np.float64]:
 
 
 def cartesian_path(kin: Kinematics, q0: NDArray[np.float64], T_goal: NDArray[np.float64],
-                   limits: MotionLimits = MotionLimits()) -> NDArray[np.float64] | None:
+                   limits: MotionLimits = MotionLimits(), *, partial: bool = False
+                   ) -> NDArray[np.float64] | None:
     """(K, n) joint waypoints moving the TCP in a straight line (position linear, orientation
     interpolated along the shortest rotation) from FK(q0) to ``T_goal``, by IK per waypoint
     seeded with the previous one; None when a waypoint has no IK solution near the previous
-    one. Waypoints are ``cartesian_step`` apart, and at most 5° of rotation."""
+    one (``partial``: the waypoints up to there, as far as the arm gets). Waypoints are
+    ``cartesian_step`` apart, and at most 5° of rotation."""
     import pinocchio as pin
 
     T0 = kin.fk(q0)
@@ -170,7 +172,7 @@ def cartesian_path(kin: Kinematics, q0: NDArray[np.float64], T_goal: NDArray[np.
             T[:3, 3] = (1 - a) * T0[:3, 3] + a * T_goal[:3, 3]
         res = kin.ik(T, seed=out[-1], max_attempts=1)
         if not res.success or np.abs(res.q - out[-1]).max() > limits.max_joint_jump:
-            return None
+            return np.array(out) if partial else None
         out.append(res.q)
     return np.array(out)
 

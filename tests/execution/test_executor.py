@@ -57,6 +57,49 @@ def test_the_carry_crosses_above_the_drop_pose(rx60, world_with):
     assert np.all(np.abs(np.diff(path, axis=0)).max(axis=1) <= ex.config.motion.max_joint_jump)
 
 
+def test_the_crossing_clears_the_highest_seen_point_by_what_hangs_below_the_hand():
+    from ega.collision import SurfaceBox, support_height
+    from ega.execution.executor import crossing_height, crossing_stops
+
+    table = SurfaceBox((0.5, 0.0, 0.425), (0.8, 1.2, 0.85))  # top at 0.85 m
+    assert support_height([table], (0.5, 0.2, 0.97)) == pytest.approx(0.85)
+    assert support_height([table], (1.5, 0.2, 0.97)) == -np.inf  # beside the table
+    assert support_height([table], (0.5, 0.2, 0.80)) == -np.inf  # under its top
+    rng = np.random.default_rng(0)
+    seen = np.column_stack([rng.uniform(0.3, 0.7, 2000), rng.uniform(-0.4, 0.4, 2000),
+                            rng.uniform(0.85, 0.98, 2000)])
+    seen[0, 2] = 1.60  # one stray point does not send the arm up
+    tcp = np.eye(4)
+    tcp[2, 3] = 0.97  # a rim 12 cm above the table: the pot hangs at most 12 cm
+    z = crossing_height(tcp, seen, 0.85, clearance=0.03)
+    assert z == pytest.approx(0.98 + 0.12 + 0.03, abs=2e-3)
+    assert crossing_height(tcp, np.zeros((0, 3)), 0.85) is None
+    rise = 1.0 + 0.01 * np.arange(11)  # a rise of 10 cm in 1 cm waypoints
+    assert crossing_stops(rise) == [10, 7, 4, 1, 0]
+    assert crossing_stops(1.0 + 0.01 * np.arange(101)) == [100, 97, 94, 91, 88, 85, 82, 0]
+    assert crossing_stops(np.array([1.0])) == [0]  # it could not rise at all
+
+
+def test_the_carry_crosses_as_high_as_the_scene_needs_and_the_arm_can(rx60, world_with):
+    world, robot = world_with("box_small")
+    ex = GraspExecutor(robot)
+    goal = robot.interface.drop_tcp
+    start = top_grasp(world.objects[0], rx60.capabilities).tcp.copy()
+    start[2, 3] += ex.config.lift_height
+    q0 = ex.kin.ik(start, seed=rx60.home).q
+    here = ex.kin.fk(q0)
+    for wanted in (goal[2, 3] + 0.2, 5.0):  # reachable, and far above the arm's reach
+        ex._crossing = wanted
+        legs = ex._over_the_top(q0, here, goal)
+        assert legs is not None
+        z = np.array([ex.kin.fk(q)[2, 3] for q in legs[0]])
+        np.testing.assert_allclose(ex.kin.fk(legs[1][-1])[:3, 3], goal[:3, 3], atol=1e-3)
+        if wanted < 5.0:
+            assert abs(z.max() - wanted) < 1e-3
+        else:  # as high as the arm gets (below 1 m), well above the plain crossing
+            assert goal[2, 3] + ex.config.carry_rise + 0.05 < z.max() < 1.0
+
+
 def test_setting_down_on_the_heap_in_the_drop_zone_is_not_a_collision(rx60):
     from ega.execution.robot import robot_world
     from ega.sim import library

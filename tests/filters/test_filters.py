@@ -138,3 +138,22 @@ def test_unreachable_grasp_is_counted(robot, kin_at):
     filt = GraspFilter(kin_at, workspace, np.zeros((0, 3)), reference=robot.home)
     result = filt.run(grasps_of([down_grasp(1.5, 0.0, 0.1)]), [0], robot.home)
     assert result.verdict.tolist() == [UNREACHABLE]
+
+
+def test_a_straight_approach_that_ends_in_self_collision_is_unreachable(robot, kin_at):
+    """The executor refuses a path in self-collision; the filter must not accept it first (an
+    ARMAR-III arm ended grasps with its upper arm against the torso)."""
+
+    class Hunched(Kinematics):
+        """The RX60, in self-collision wherever its TCP is lower than 9 cm."""
+
+        def self_collision(self, q: np.ndarray) -> bool:
+            return bool(self.fk(q)[2, 3] < 0.09)
+
+    hunched = Hunched(robot.urdf_path, "tcp", robot.arm_joints, robot.base_pose)
+    workspace = np.array([[0.3, -0.2, -0.05], [0.55, 0.2, 0.2]])
+    tcps = [down_grasp(0.45, 0.0, 0.10), down_grasp(0.40, -0.05, 0.08)]  # both fine as such
+    for kin, expected in ((kin_at, [ACCEPTED, ACCEPTED]),
+                          (lambda d: hunched, [ACCEPTED, UNREACHABLE])):
+        filt = GraspFilter(kin, workspace, np.zeros((0, 3)), reference=robot.home)
+        assert filt.run(grasps_of(tcps), np.arange(2), robot.home).verdict.tolist() == expected
