@@ -25,7 +25,7 @@ TOP_KEYS = {"seed", "object", "random", "table", "camera", "workspace", "look"}
 OBJECT_KEYS = {"library", "mesh", "name", "position", "rpy", "scale", "color", "mass", "friction",
                "decompose"}
 DECOMPOSE_KEYS = {"threshold", "max_pieces", "resolution"}
-RANDOM_KEYS = {"count", "from", "mass", "scale"}
+RANDOM_KEYS = {"count", "from", "mass", "scale", "decompose"}
 TABLE_KEYS = {"center", "size", "height", "color"}
 CAMERA_KEYS = {"position", "look_at", "up", "width", "height", "focal", "baseline"}
 WORKSPACE_KEYS = {"x", "y"}
@@ -208,6 +208,7 @@ def _random(source: str, base: Path, table: Any, workspace: Workspace,
             candidates += [Path(f) for f in found]
     mass = r.number("mass", 0.1, positive=True, within=MASS)
     scale = r.number("scale", 1.0, positive=True, within=SCALE)
+    decompose = decompose_params(source, "random", table)
     palette = library.PALETTE
     objects = []
     for _ in range(count):
@@ -215,7 +216,7 @@ def _random(source: str, base: Path, table: Any, workspace: Workspace,
         if isinstance(c, Path):
             color = palette[int(rng.integers(len(palette)))]
             c = mesh_object(c, scale=scale, mass=mass, color=color, source=source,
-                            entry=f"random.from[{c.name}]")
+                            entry=f"random.from[{c.name}]", decompose=decompose)
         objects.append(c)
     try:
         placed, _ = place_growing(objects, workspace, rng, existing, entry="random",

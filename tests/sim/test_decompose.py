@@ -239,3 +239,40 @@ def test_the_oracle_sees_the_whole_mesh_not_the_pieces(mug_stl):
         assert (inner & (np.abs(local[:, 2] - solids.MUG_HEIGHT) < 0.003)).sum() >= 5
     finally:
         world.close()
+
+
+def _import_in_child(args: tuple[str, str]) -> tuple[bool | None, list[list[float]]]:
+    path, cache = args
+    import os
+
+    os.environ["EGA_CACHE_DIR"] = cache
+    result = import_mesh(Path(path), decompose=FAST)
+    return result.cached, [p.vertices.sum(axis=0).tolist() for p in result.obj.pieces]
+
+
+def test_two_processes_decomposing_one_mesh_compute_it_once(tmp_path):
+    """Bench workers load the same scene at once: one computes, the other waits on the lock
+    and reads the entry (no torn file, no second CoACD run)."""
+    import multiprocessing
+
+    path = _small_concave(tmp_path / "bowl.stl")
+    job = (str(path), str(tmp_path / "cache"))
+    with multiprocessing.get_context("spawn").Pool(2) as pool:
+        (c1, s1), (c2, s2) = pool.map(_import_in_child, [job, job])
+    assert sorted([c1, c2]) == [False, True]
+    np.testing.assert_allclose(s1, s2)
+    assert not list((tmp_path / "cache").rglob("*.tmp.npz"))
+
+
+def test_random_meshes_take_the_random_tables_decompose(tmp_path):
+    solids.bowl(sections=12).export(tmp_path / "bowl.stl")
+    p = tmp_path / "scene.toml"
+    for value, check in (("decompose = false", lambda o: len(o.pieces) == 1),
+                         ("decompose = { threshold = 0.2, max_pieces = 3, resolution = 300 }",
+                          lambda o: 1 < len(o.pieces) <= 3)):
+        p.write_text(f'[random]\ncount = 1\nfrom = ["*.stl"]\n{value}\n')
+        obj = load_scene(p).placements[0].obj
+        assert check(obj), (value, len(obj.pieces))
+    p.write_text('[random]\ncount = 1\nfrom = ["*.stl"]\ndecompose = { pieces = 3 }\n')
+    with pytest.raises(InputError, match=r"random\.decompose\.pieces"):
+        load_scene(p)
