@@ -10,7 +10,7 @@ distance of the true point from the left camera for the band. Hypothesis agreeme
 (verticality ranking) that have an oracle hypothesis (default oracle: 5 mm spacing, noise off)
 of the same EGA type with the TCP within 1.5 cm and 15°, and vice versa.
 
-    python benchmarks/perception_accuracy.py [--quick] [--json FILE]
+    python benchmarks/perception_accuracy.py [--quick] [--look textured|flat] [--json FILE]
 """
 
 from __future__ import annotations
@@ -20,6 +20,7 @@ import json
 import math
 import os
 import time
+from dataclasses import replace
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
@@ -70,6 +71,10 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="two scenes at one distance")
     parser.add_argument("--json", help="also write the numbers to this JSON file")
+    parser.add_argument("--look", choices=("textured", "flat"), default="textured",
+                        help="simulated surfaces; with the grain (textured) the stereo "
+                             "primitives on texture edges count as errors (they are on faces, "
+                             "not on object edges)")
     args = parser.parse_args()
     from ega.sim import build_world, load_scene
     from ega.vision_backends.oracle import make_backend
@@ -87,7 +92,7 @@ def main() -> None:
     print(header)
     for spec in scenes:
         for factor in factors:
-            scene = with_rig_distance(load_scene(spec), factor)
+            scene = with_rig_distance(replace(load_scene(spec), look=args.look), factor)
             world = build_world(scene)
             capture = world.capture()
             prims = stereo.perceive(capture)

@@ -93,13 +93,44 @@ def _perceive(d) -> dict:
 
 
 def test_primitives_match_the_true_disparity(rendered_pairs) -> None:
-    """Measured on the textured default scene: 99 % of the primitives within 1 px of the
-    truth at their 3×3 neighbourhood, median 0.13 px; OpenCV's SGBM at Canny edges 98 %."""
+    """Measured on the textured default scene (docs/stereo.md): 906 primitives, 91.8 % within
+    1 px of the truth, median 0.22 px (3×3: 95.8 %, 0.10 px); OpenCV's SGBM at Canny edges
+    80.2 % (3×3: 98.3 %). The noise threshold from the sensor's noise keeps the texture's
+    edges: with the median-amplitude model (``idim.noise=median``) 202 primitives, 80.7 %."""
     doc = _perceive(rendered_pairs["textured"])
     ours, sgbm = doc["truth"]["primitives"], doc["truth"]["sgbm_canny"]
-    assert ours["count"] == doc["primitives"] >= 100
+    assert ours["count"] == doc["primitives"] >= 750
+    assert ours["within"] >= 0.88 and ours["median"] <= 0.3
     assert ours["within_3x3"] >= 0.9 and ours["median_3x3"] <= 0.3
     assert sgbm["count"] > 500 and sgbm["within_3x3"] >= 0.9
+
+
+def test_sensor_noise_threshold_does_not_flood_flat_images(rendered_pairs) -> None:
+    """On flat colours, noiseless and with σ = 3 grey levels of noise added, the sensor-noise
+    threshold gives about as many primitives as the median-amplitude model (measured: 203 and
+    202 noiseless, 217 and 192 with the noise; 3×3 within 1 px 93.6 % and 89.4 %)."""
+    from ega.disparity import primitive_disparity_errors
+    from ega.io.images import read_stereo_capture
+    from ega.vision_backends.stereo.pipeline import StereoBackend
+
+    d = rendered_pairs["flat"]
+    cap = read_stereo_capture(d / "left.png", d / "right.png", d / "stereo.yml")
+    truth = read_disparity(d / "disp.npy")
+    rng = np.random.default_rng(0)
+
+    def noisy(img: np.ndarray) -> np.ndarray:
+        return np.clip(np.rint(img + rng.normal(0.0, 3.0, img.shape)), 0, 255).astype(np.uint8)
+
+    for c in (cap, dataclasses.replace(cap, left=noisy(cap.left), right=noisy(cap.right))):
+        counts = {}
+        for model in ("sensor", "median"):
+            prims = StereoBackend().with_options({"idim.noise": model}).perceive(c)
+            counts[model] = len(prims)
+            if model == "sensor":
+                errors = primitive_disparity_errors(prims, c.calibration, truth)
+                assert errors.within_3x3 >= 0.85
+        assert counts["median"] >= 100
+        assert counts["sensor"] <= 1.3 * counts["median"]
 
 
 def test_grain_gives_the_dense_matcher_the_faces(rendered_pairs) -> None:

@@ -45,7 +45,17 @@ def _box_edges(world) -> list[tuple[np.ndarray, np.ndarray]]:
     return edges
 
 
+def _image_distance(pixels: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """(N,) distance of ``pixels`` (N, 2) from the image segment a–b [px]."""
+    ab = b - a
+    t = np.clip(((pixels - a) @ ab) / max(float(ab @ ab), 1e-12), 0.0, 1.0)
+    return np.linalg.norm(pixels - (a + t[:, None] * ab), axis=1)
+
+
 def test_box_edges_within_millimetres(scene_run) -> None:
+    """The primitives on the box's edges in the image (within 5 px of its pixels and 3 px of
+    an edge's projection — the grain texture of its faces gives primitives on the faces too,
+    which lie on the face, not on an edge) are within millimetres of the 3D edges."""
     world, capture, res = scene_run
     prims = res.primitives
     box_geoms = [g for o in world.objects if o.name.startswith("box") for g in o.geom_ids]
@@ -54,8 +64,12 @@ def test_box_edges_within_millimetres(scene_run) -> None:
     near_box = maximum_filter(np.isin(capture.segmentation, box_geoms).astype(np.uint8),
                               5)[uv[:, 1], uv[:, 0]] > 0
     edges = _box_edges(world)
+    cam = capture.calibration.left
+    in_image = np.stack([_image_distance(prims.pixel, cam.project(a[None])[0],
+                                         cam.project(b[None])[0]) for a, b in edges], axis=1)
+    on_edge = near_box & (in_image.min(axis=1) < 3.0)
     dist = np.stack([point_segment_distance(prims.position, a, b) for a, b in edges], axis=1)
-    err = dist.min(axis=1)[near_box]
+    err = dist.min(axis=1)[on_edge]
     assert len(err) >= 15
     assert np.median(err) < 4e-3  # measured 2.4 mm (docs/stereo.md)
     assert np.mean(err < 0.01) > 0.85

@@ -1,9 +1,11 @@
 """Intrinsic dimensionality: which pixels are edges (Krüger & Felsberg 2003; notes §3).
 
 The iD triangle i0D = (0, 0), i1D = (1, 0), i2D = (1, 1) is spanned by the normalised magnitude
-x = (A − T)⁺ / ((A − T)⁺ + A_ref), T a noise threshold, and the orientation variance y = x·ov,
-with ov = 1 − |⟨(h₁ + i h₂)²⟩| / ⟨h₁² + h₂²⟩ over a Gaussian window (the structure tensor of
-the Riesz components, the equivalent choice of the notes). Barycentric confidences:
+x = (A − T)⁺ / ((A − T)⁺ + A_ref), T a noise threshold (``idim.noise``: from the sensor's noise,
+:mod:`~ega.vision_backends.stereo.noise`, or from the median amplitude), and the orientation
+variance y = x·ov, with ov = 1 − |⟨(h₁ + i h₂)²⟩| / ⟨h₁² + h₂²⟩ over a Gaussian window (the
+structure tensor of the Riesz components, the equivalent choice of the notes). Barycentric
+confidences:
 c0 = 1 − x, c1 = x − y, c2 = y.
 """
 
@@ -119,7 +121,15 @@ def intrinsic_dimensionality(mono: Monogenic, wavelength: float,
     # The noise threshold needs the median of A, A_ref a percentile of (A − T)⁺; (A − T)⁺ is
     # monotone in A, so its percentile is that of A shifted (one partial sort for both).
     median, pct = median_and_percentile(a, p.magnitude_percentile)
-    noise = noise_threshold(a, p.noise_k, median)
+    if p.noise == "median":
+        noise = noise_threshold(a, p.noise_k, median)
+    elif p.noise == "sensor":
+        if mono.noise is None:
+            raise ValueError("intrinsic_dimensionality: idim.noise='sensor' needs the "
+                             "monogenic signal's noise estimate (Monogenic.noise)")
+        noise = mono.noise.threshold(p.noise_k)
+    else:
+        raise ValueError(f"intrinsic_dimensionality: unknown noise model {p.noise!r}")
     signal = np.maximum(a - np.float32(noise), np.float32(0.0))
     ref = max(float(p.magnitude_scale * max(pct - noise, 0.0)), float(p.magnitude_floor))
     x = signal / (signal + np.float32(ref))

@@ -16,6 +16,12 @@ import numpy as np
 import scipy.fft as sfft
 from numpy.typing import NDArray
 
+from ega.vision_backends.stereo.noise import (
+    AmplitudeNoise,
+    amplitude_noise,
+    noise_gain,
+    sensor_sigma,
+)
 from ega.vision_backends.stereo.params import FilterParams
 
 F32 = NDArray[np.float32]
@@ -34,12 +40,15 @@ class Monogenic:
             use (the pipeline needs it only at a few pixels: :func:`normal_orientation`).
         phase: ω = atan2(h₁ cos θ_n + h₂ sin θ_n, f_b) ∈ (−π, π] [rad], relative to θ_n;
             computed on first use.
+        noise: the image's sensor noise and the amplitude it produces
+            (:mod:`~ega.vision_backends.stereo.noise`); None when not estimated.
     """
 
     even: F32
     h1: F32
     h2: F32
     amplitude: F32
+    noise: AmplitudeNoise | None = None
 
     @cached_property
     def normal(self) -> F32:
@@ -132,9 +141,30 @@ def monogenic(image: NDArray, params: FilterParams | None = None) -> Monogenic:
     p = params or FilterParams()
     img = np.asarray(image)
     if p.channels == "rgb" and img.ndim == 3:
-        return _strongest(tuple(_monogenic(img[..., c].astype(np.float32), p)
-                                for c in range(3)))
-    return _assemble(*_monogenic(luminance(img), p))
+        planes = [np.ascontiguousarray(img[..., c]) for c in range(3)]
+        mono = _strongest(tuple(_monogenic(plane.astype(np.float32), p) for plane in planes))
+    else:
+        planes = [luminance(img)]
+        mono = _assemble(*_monogenic(planes[0], p))
+    gain = _noise_gain(*_fft_shape(planes[0].shape, p), float(p.wavelength),
+                       float(p.sigma_onf), int(p.n_scales), float(p.scale_mult))
+    noise = amplitude_noise(tuple(sensor_sigma(plane) for plane in planes), gain)
+    return Monogenic(mono.even, mono.h1, mono.h2, mono.amplitude, noise)
+
+
+def _fft_shape(shape: tuple[int, ...], p: FilterParams) -> tuple[int, int]:
+    """(rows, cols) of the FFT of an image of ``shape`` mirror-padded by ``p.pad``."""
+    pad = int(p.pad)
+    return sfft.next_fast_len(shape[0] + 2 * pad), sfft.next_fast_len(shape[1] + 2 * pad)
+
+
+@lru_cache(maxsize=8)
+def _noise_gain(rows: int, cols: int, wavelength: float, sigma_onf: float, n_scales: int,
+                scale_mult: float) -> float:
+    """s_e / σ of the band-pass of :func:`_filters` (:func:`~ega.vision_backends.stereo.noise.
+    noise_gain`)."""
+    band = _filters(rows, cols, wavelength, sigma_onf, n_scales, scale_mult)[0]
+    return noise_gain(band, cols)
 
 
 def _strongest(channels: tuple[tuple[F32, F32, F32], ...]) -> Monogenic:
@@ -155,7 +185,7 @@ def _monogenic(img: F32, p: FilterParams) -> tuple[F32, F32, F32]:
     """(even, h₁, h₂) of one grey float32 image."""
     h, w = img.shape
     pad = int(p.pad)
-    rows, cols = sfft.next_fast_len(h + 2 * pad), sfft.next_fast_len(w + 2 * pad)
+    rows, cols = _fft_shape(img.shape, p)
     padded = np.pad(img, ((pad, rows - h - pad), (pad, cols - w - pad)), mode="symmetric")
     spectrum = sfft.rfft2(padded)
     band, riesz_u, riesz_v = _filters(rows, cols, float(p.wavelength), float(p.sigma_onf),

@@ -50,9 +50,17 @@ class IDimParams:
     magnitude_floor: float = 2.0
     """Lower bound of A_ref in grey levels of the 0–255 luminance, so that a nearly empty image
     does not turn its noise into edges."""
+    noise: str = "sensor"
+    """The noise model behind the threshold T subtracted from A before normalising,
+    x = (A − T)⁺ / ((A − T)⁺ + A_ref): ``sensor`` — the image's noise σ (Immerkær's estimate
+    away from edges) through the filter's noise gain, T = μ + k·σ_A of the amplitude that noise
+    produces (:mod:`~ega.vision_backends.stereo.noise`); ``median`` — a Rayleigh model fitted
+    to the median amplitude (Kovesi), which on textured images takes the texture for noise
+    (the default scene's textured pair: T = 13.2 instead of 0.47 grey levels, 202 primitives
+    instead of 906; on flat colours both give the same)."""
     noise_k: float = 3.0
-    """Noise threshold T = μ + k·σ of a Rayleigh noise model fitted to the median amplitude
-    (Kovesi), subtracted before normalising: x = (A − T)⁺ / ((A − T)⁺ + A_ref). 0 disables."""
+    """k of the noise threshold T = μ + k·σ_A, in standard deviations of the noise amplitude
+    A (of the model ``noise``). 0 disables the threshold."""
     i1d_threshold: float = 0.3
     """τ₁: a candidate needs c_i1D ≥ τ₁ and c_i1D ≥ max(c_i0D, c_i2D)."""
 
@@ -301,7 +309,7 @@ _BOOLEANS = {"true": True, "yes": True, "on": True, "1": True,
              "false": False, "no": False, "off": False, "0": False}
 
 
-_CHOICES = {"filter.channels": ("luminance", "rgb")}
+_CHOICES = {"filter.channels": ("luminance", "rgb"), "idim.noise": ("sensor", "median")}
 """The valid values of the string parameters."""
 
 
