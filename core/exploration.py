@@ -15,6 +15,7 @@ an attempt of this run that did not succeed (same EGA type, TCP within ``repeat_
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from collections.abc import Callable
@@ -303,12 +304,13 @@ class Exploration:
         failures = 0
         kin_at = kinematics_at(embodiment)
         surfaces = surfaces_of(world)
+        mapped = region_of(embodiment.workspace, OccupancyParams())  # what the map covers
         timer = summary.timer
         last: tuple[Oppositions, list[str]] | None = None
         try:
             while summary.attempts < cfg.attempts:
                 with timer.stage("capture"):  # the simulated camera: not the method's time
-                    capture = world.capture()
+                    capture = dataclasses.replace(world.capture(), workspace=mapped)
                 before = sum(timer.seconds.get(s, 0.0) for s in TO_GRASP)
                 with timer.stage("perception"):
                     prims = backend.perceive(capture)

@@ -110,6 +110,9 @@ class Capture:
         depth: optional (H, W) ground-truth depth of the left view [m] (simulation only).
         segmentation: optional (H, W) ground-truth geom ids of the left view (simulation only).
         world: optional simulator handle, for backends that read the simulator (``oracle``).
+        workspace: optional (2, 3) box [[min], [max]] [m, world frame] that the robot works
+            in and maps; a backend may search only the depths it spans (the stereo backend's
+            disparity range). None: unknown (the full range).
     """
 
     left: NDArray[np.uint8] | None
@@ -118,6 +121,7 @@ class Capture:
     depth: NDArray[np.float32] | None = None
     segmentation: NDArray[np.int32] | None = None
     world: Any = None
+    workspace: NDArray[np.float64] | None = None
 
 
 @runtime_checkable

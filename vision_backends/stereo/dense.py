@@ -247,7 +247,8 @@ def dense_depth(left: NDArray[np.uint8], right: NDArray[np.uint8], rect: Rectifi
                                                f"the calibration, got {width}x{height}")
     scale = matching_scale(width, int(p.max_width))
     focal, baseline = rect.focal, rectified_baseline(rect)
-    d_min, n_disp = disparity_range(focal / scale, baseline, p.z_range)
+    z_range = p.z_range or (focal * baseline / (width / 2), math.inf)  # None: the full range
+    d_min, n_disp = disparity_range(focal / scale, baseline, z_range)
     small_l, small_r = _shrink(left, scale), _shrink(right, scale)
     h, w = small_l.shape[:2]
     camera = rectified_left_camera(rect)

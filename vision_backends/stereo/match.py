@@ -7,6 +7,7 @@ point the same way: no switching is needed and Δθ = θ_R − θ_L is compared 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -120,7 +121,9 @@ def match(pl: Primitives2D, pr: Primitives2D, focal: float, baseline: float,
     dv = pl.uv[il, 1] - pr.uv[ir, 1]
     du = dv * np.cos(pr.theta[ir]) / sin_r  # along the right line to row v_L
     disparity = pl.uv[il, 0] - (pr.uv[ir, 0] + du)
-    d_min, d_max = focal * baseline / p.z_range[1], focal * baseline / p.z_range[0]
+    z_near, z_far = p.z_range or (0.0, math.inf)  # None: any positive disparity
+    with np.errstate(divide="ignore"):
+        d_min, d_max = focal * baseline / z_far, focal * baseline / np.float64(z_near)
     ok = (disparity >= d_min) & (disparity <= d_max) & (np.hypot(du, dv) <= p.row_window)
     il, ir, disparity = il[ok], ir[ok], disparity[ok]
     if prior is not None and len(il):

@@ -96,8 +96,13 @@ class MatchParams:
     match shifted along a slanted edge (aperture problem) is still found."""
     min_epipolar_angle: float = math.radians(12.0)
     """α_epi: left primitives whose tangent is closer than this to the rows are not matched."""
-    z_range: tuple[float, float] = (0.2, 5.0)
-    """Depth range [m] of the workspace; sets the disparity range d = f·B/Z."""
+    z_range: tuple[float, float] | None = None
+    """Depth range [m] searched, (near, far): disparities f·B/far … f·B/near. None: the depths
+    of the capture's workspace (:attr:`~ega.specs.Capture.workspace`: its corners' depths in
+    the rectified left camera, ± ``workspace_margin``), or, where the capture does not say, the
+    full range (0 … half the image width in disparity)."""
+    workspace_margin: float = 0.05
+    """Added to both ends of the workspace's depth range [m]."""
     sigma_theta: float = math.radians(15.0)
     """σ_θ of the orientation similarity s_θ = exp(−Δθ²/(2σ_θ²)) [rad]."""
     weights: tuple[float, float, float] = (1 / 3, 1 / 3, 1 / 3)
@@ -227,10 +232,14 @@ class DenseParams:
     enabled: bool = True
     """Compute the dense depth and attach it as the primitives' ``surface``
     (``source="disparity"``); False skips the stage (``surface`` is None)."""
-    z_range: tuple[float, float] = (0.4, 2.0)
+    z_range: tuple[float, float] | None = (0.4, 2.0)
     """Depth range searched [m]: disparities f·B/z_max … f·B/z_min (the number rounded up to a
-    multiple of 16). Narrower than ``match.z_range``: its 0.2–5 m would be 500 disparities at
-    1024 × 768. The simulated rigs see 0.5–1.6 m."""
+    multiple of 16); None: the matcher's (``match.z_range``, as resolved from the workspace or
+    the full range). Fixed by default, not the workspace's: SGBM must span what lies behind the
+    workspace too, or it matches it wrongly inside the range (ended at the workspace, 3.4–6.2 %
+    of the measured pixels of three scenes were > 2 cm off instead of 0.6–1.0 %), and every
+    disparity more costs a column at the image's left edge (``pad_left``). The simulated rigs
+    see 0.5–1.6 m."""
     max_width: int = 640
     """Matching width [px]: both images are box-averaged by the smallest integer factor that
     makes them at most this wide (1024 × 768 → 2, 640 × 480 → 1) and the depth is repeated

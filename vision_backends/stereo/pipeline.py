@@ -12,10 +12,11 @@ at a depth jump, a match of their near side (:mod:`~ega.vision_backends.stereo.o
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Mapping
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -95,6 +96,39 @@ def _near_side(rect: Rectification, pl: Primitives2D, left: NDArray[np.uint8],
                           p.match.z_range, r)
 
 
+def search_depths(rect: Rectification, workspace: NDArray | None, width: int,
+                  margin: float = 0.05) -> tuple[float, float]:
+    """Depths [m] (near, far) to search in the rectified left camera: those of the part of
+    ``workspace`` ((2, 3) box [m], world frame) that the left image sees (the box sampled on an
+    11 × 11 × 11 grid), ± ``margin`` [m]; or, without a workspace (or none of it in view), the
+    full range: from a disparity of half the image ``width`` [px] out to infinity."""
+    near_full = rect.focal * rect.baseline / (width / 2)
+    if workspace is None:
+        return near_full, math.inf
+    box = np.asarray(workspace, float).reshape(2, 3)
+    axes = [np.linspace(box[0, i], box[1, i], 11) for i in range(3)]
+    grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
+    T = np.linalg.inv(rect.T_world_rect)
+    X = grid @ T[:3, :3].T + T[:3, 3]
+    X = X[X[:, 2] > 1e-6]
+    uvw = X @ rect.P1[:, :3].T + rect.P1[:, 3]
+    u, v = uvw[:, 0] / uvw[:, 2], uvw[:, 1] / uvw[:, 2]
+    w, h = rect.size
+    z = X[(u >= 0) & (u < w) & (v >= 0) & (v < h), 2]
+    if z.size == 0:
+        return near_full, math.inf
+    return max(float(z.min()) - margin, near_full), float(z.max()) + margin
+
+
+def with_search_depths(p: StereoParams, rect: Rectification, workspace: NDArray | None,
+                       width: int) -> StereoParams:
+    """``p`` with the depth ranges it leaves open (None) resolved (:func:`search_depths`): the
+    matcher's from the workspace or the full range, the dense matcher's as the matcher's."""
+    z_match = p.match.z_range or search_depths(rect, workspace, width, p.match.workspace_margin)
+    return replace(p, match=replace(p.match, z_range=z_match),
+                   dense=replace(p.dense, z_range=p.dense.z_range or z_match))
+
+
 def largest_sigma(cov: NDArray[np.float64]) -> NDArray[np.float64]:
     """(M,) √ of the largest eigenvalue of each (3, 3) covariance: the 1-σ along its worst
     axis ([rad] for a unit direction's Σ_Θ, [m] for Σ_X)."""
@@ -155,6 +189,7 @@ class StereoBackend:
         with timer.stage("rectify"):
             rect = make_rectification(capture.calibration)
             left, right = rect.apply(left, right)
+        p = with_search_depths(p, rect, capture.workspace, left.shape[1])
         # the dense matcher and the two images' filter → idim → primitives chains are
         # independent: run them side by side (OpenCV and numpy's large array operations
         # release the GIL). Each stage reports the longer of its two images' times.
