@@ -40,7 +40,8 @@ class ExecutionConfig:
         thresholds: F/T collision thresholds; None: the embodiment's
             (``SimulationInterface.ft_thresholds``), else :data:`DEFAULT_THRESHOLDS`.
         lift_height: how far the TCP rises after closing [m] (60 % or 40 % of it when the
-            arm cannot rise that far in a straight line).
+            arm cannot rise that far in a straight line; all of it in joint space where only
+            another configuration gets there, :meth:`GraspExecutor._bent_leg`).
         hold_time: how long the object is held still before the aperture is read again [s].
         settle_time: longest wait for the arm to stop after a motion [s].
         carry: carry the object to the drop zone and release it there.
@@ -236,6 +237,10 @@ class GraspExecutor:
                 lift = cartesian_path(self.kin, r.q, up, cfg.motion)
                 if lift is not None:
                     break
+            if lift is None:  # another configuration up there (an arm beside a torso)
+                up = r.tcp_pose()
+                up[2, 3] += cfg.lift_height
+                lift = self._bent_leg(r.q, up, rising=True)
             if lift is None:
                 raise _Abort("no IK solution for the lift")
             self._move("lift", lift, res, monitor="lift")

@@ -257,3 +257,34 @@ def test_the_carried_objects_contacts_are_measured_only_while_carried(rx60, worl
     res = GraspExecutor(robot).execute(g.tcp, g.aperture)
     assert res.ground_truth.truth is Truth.HELD
     assert res.ground_truth.carry_contact_force < 0.2 * weight  # it touched nothing on the way
+
+
+def test_an_arm_beside_a_torso_rises_in_joint_space_where_a_straight_line_cannot():
+    """ARMAR-III with the hand straight down at 0.95 m cannot rise 20 cm in a straight line
+    from its configuration there; another configuration up there is reached in joint space,
+    the TCP never going down and staying near the vertical."""
+    from ega.execution import robot_world
+    from ega.execution.executor import RISE_DRIFT
+    from ega.execution.trajectory import cartesian_path
+    from ega.plugins import get_plugin_manager
+    from ega.sim.scene import Scene
+
+    armar = get_plugin_manager().embodiments.get("armar3").factory()
+    world, robot = robot_world(armar, Scene("empty", 0, ()))
+    try:
+        ex = GraspExecutor(robot)
+        down = np.eye(4)
+        down[:3, :3] = np.diag([1.0, -1.0, -1.0])
+        down[:3, 3] = (0.50, -0.33, 0.95)
+        q = ex.kin.ik(down, seed=armar.home, max_attempts=6).q
+        up = ex.kin.fk(q)
+        up[2, 3] = 1.15
+        assert cartesian_path(ex.kin, q, up, ex.config.motion) is None
+        bent = ex._bent_leg(q, up, rising=True)
+        assert bent is not None
+        tcp = np.array([ex.kin.fk(qk)[:3, 3] for qk in bent])
+        assert np.all(np.diff(tcp[:, 2]) > -1e-3) and abs(tcp[-1, 2] - 1.15) < 1e-3
+        assert np.linalg.norm(tcp[:, :2] - tcp[0, :2], axis=1).max() <= RISE_DRIFT
+        assert np.abs(np.diff(bent, axis=0)).max() <= ex.config.motion.max_joint_jump
+    finally:
+        world.close()
