@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import cv2
 import numpy as np
 from numpy.typing import NDArray
 
@@ -20,6 +21,8 @@ from ega.vision_backends.stereo.monogenic import Monogenic
 from ega.vision_backends.stereo.params import ExtractParams
 
 F64 = NDArray[np.float64]
+_UNIT_LEVELS = np.arange(256, dtype=np.float32) / 255.0
+"""The uint8 levels scaled to [0, 1] in float32 (a table: cv2.LUT is faster than dividing)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -65,34 +68,58 @@ class Primitives2D:
 def winner_take_all(uv: NDArray[np.int64], score: NDArray, radius: float,
                     shape: tuple[int, int]) -> NDArray[np.int64]:
     """Indices of the greedily accepted points, best ``score`` first, no two closer than
-    ``radius`` [px] (a Poisson-disc selection on integer pixels ``uv`` (N, 2))."""
-    r = int(np.ceil(radius))
-    dv, du = np.mgrid[-r:r + 1, -r:r + 1]
-    disk = (du * du + dv * dv) < radius * radius
-    taken = np.zeros((shape[0] + 2 * r, shape[1] + 2 * r), dtype=bool)
+    ``radius`` [px] (a Poisson-disc selection on distinct integer pixels ``uv`` (N, 2) of an
+    image of ``shape``).
+
+    The sequential greedy choice, computed in rounds (Blelloch et al. 2012): every open point
+    that outranks all its open neighbours is accepted and its neighbours are suppressed, until
+    no point is open; this accepts exactly the points the one-by-one greedy pass would.
+    """
+    n = len(uv)
     order = np.argsort(-np.asarray(score), kind="stable")
-    accepted = []
-    # plain Python ints in the loop: numpy scalar indexing costs more than the test itself
-    for k, u, v in zip(order.tolist(), uv[order, 0].tolist(), uv[order, 1].tolist(),
-                       strict=True):
-        if taken[v + r, u + r]:
-            continue
-        accepted.append(k)
-        taken[v:v + 2 * r + 1, u:u + 2 * r + 1] |= disk
-    return np.asarray(accepted, dtype=np.int64)
+    r = int(np.ceil(radius))
+    width = shape[1] + 2 * r
+    flat = (uv[order, 1] + r) * width + (uv[order, 0] + r)
+    grid = np.full((shape[0] + 2 * r) * width, -1, dtype=np.int64)  # rank of the point there
+    grid[flat] = np.arange(n)
+    if not np.array_equal(grid[flat], np.arange(n)):
+        raise ValueError("winner_take_all: the pixels must be distinct")
+    # every pair of points closer than radius, as (better rank, worse rank)
+    better, worse = [np.zeros(0, np.int64)], [np.zeros(0, np.int64)]
+    for dv in range(r + 1):
+        for du in range(-r, r + 1):
+            if (dv == 0 and du <= 0) or du * du + dv * dv >= radius * radius:
+                continue
+            other = grid[flat + dv * width + du]
+            mine = np.flatnonzero(other >= 0)
+            other = other[mine]
+            better.append(np.minimum(mine, other))
+            worse.append(np.maximum(mine, other))
+    win, lose = np.concatenate(better), np.concatenate(worse)
+    state = np.zeros(n, dtype=np.int8)  # by rank: 0 open, 1 accepted, 2 suppressed
+    while True:
+        outranked = np.zeros(n, dtype=bool)
+        outranked[lose[(state[win] == 0) & (state[lose] == 0)]] = True
+        new = (state == 0) & ~outranked
+        if not new.any():
+            break
+        state[new] = 1
+        state[lose[new[win] & (state[lose] == 0)]] = 2
+    return order[state == 1]
 
 
 def _colours(rgb: NDArray[np.float32], uv: F64, tangent: F64, normal: F64,
              offsets_n: NDArray, offsets_t: NDArray) -> tuple[F64, F64]:
     """Mean colour (N, 3) and confidence (N,) over the grid uv + n·k + t·j."""
-    k = offsets_n[None, :, None]
-    j = offsets_t[None, None, :]
-    u = uv[:, 0, None, None] + normal[:, 0, None, None] * k + tangent[:, 0, None, None] * j
-    v = uv[:, 1, None, None] + normal[:, 1, None, None] * k + tangent[:, 1, None, None] * j
+    k = offsets_n[:, None, None]
+    j = offsets_t[None, :, None]
+    u = uv[:, 0] + normal[:, 0] * k + tangent[:, 0] * j
+    v = uv[:, 1] + normal[:, 1] * k + tangent[:, 1] * j
     count = offsets_n.size * offsets_t.size
-    samples = sample(rgb, u, v).reshape(len(uv), count, 3).astype(np.float64)
-    mean = samples.mean(axis=1)
-    variance = samples.var(axis=1).mean(axis=1)
+    # (count, N, 3): the statistics reduce over the outer axis, which numpy does fast
+    samples = sample(rgb, u, v).reshape(count, len(uv), 3).astype(np.float64)
+    mean = samples.mean(axis=0)
+    variance = samples.var(axis=0).mean(axis=1)
     confidence = np.clip(1.0 - variance / (1.0 / 12.0), 0.0, 1.0)  # 1/12: variance of U(0, 1)
     return mean, confidence
 
@@ -105,14 +132,14 @@ def extract_primitives(rgb: NDArray, mono: Monogenic, idim: IntrinsicDim,
     mask = idim.candidates.copy()
     b = int(p.border)
     mask[:b, :], mask[h - b:, :], mask[:, :b], mask[:, w - b:] = False, False, False, False
-    vs, us = np.nonzero(mask)
+    vs, us = np.divmod(np.flatnonzero(mask), w)  # np.nonzero's order, faster
     pix = np.column_stack([us, vs]).astype(np.int64)
     score = idim.c1[vs, us] * mono.amplitude[vs, us]
     keep = winner_take_all(pix, score, p.wta_radius_factor * p.spacing, (h, w))
     pix = pix[keep]
     # Sub-pixel position: parabola through A at −1, 0, +1 px along the smoothed normal.
-    t0 = idim.tensor[pix[:, 1], pix[:, 0]]
-    th_n = 0.5 * np.angle(t0)
+    t_re, t_im = idim.tensor_real, idim.tensor_imag
+    th_n = 0.5 * np.arctan2(t_im[pix[:, 1], pix[:, 0]], t_re[pix[:, 1], pix[:, 0]])  # np.angle
     n = np.column_stack([np.cos(th_n), np.sin(th_n)])
     base = pix.astype(np.float64)
     a_m = sample(mono.amplitude, base[:, 0] - n[:, 0], base[:, 1] - n[:, 1]).astype(np.float64)
@@ -124,9 +151,9 @@ def extract_primitives(rgb: NDArray, mono: Monogenic, idim: IntrinsicDim,
     delta = np.clip(delta, -p.max_subpixel_shift, p.max_subpixel_shift)
     uv = base + delta[:, None] * n
     # Orientation from the windowed tensor, phase and amplitude at the sub-pixel point.
-    t_re = sample(idim.tensor.real.copy(), uv[:, 0], uv[:, 1]).astype(np.float64)
-    t_im = sample(idim.tensor.imag.copy(), uv[:, 0], uv[:, 1]).astype(np.float64)
-    theta = np.mod(0.5 * np.arctan2(t_im, t_re) + 0.5 * np.pi, np.pi)
+    s_re = sample(t_re, uv[:, 0], uv[:, 1]).astype(np.float64)
+    s_im = sample(t_im, uv[:, 0], uv[:, 1]).astype(np.float64)
+    theta = np.mod(0.5 * np.arctan2(s_im, s_re) + 0.5 * np.pi, np.pi)
     theta[theta >= np.pi] = 0.0
     tangent = np.column_stack([np.cos(theta), np.sin(theta)])
     left = np.column_stack([np.sin(theta), -np.cos(theta)])
@@ -140,7 +167,9 @@ def extract_primitives(rgb: NDArray, mono: Monogenic, idim: IntrinsicDim,
     # Colours: left, middle and right areas of the patch.
     img = np.asarray(rgb)
     img = np.repeat(img[..., None], 3, axis=2) if img.ndim == 2 else img[..., :3]
-    rgbf = np.ascontiguousarray(img, dtype=np.float32) / 255.0
+    rgbf: NDArray[np.float32] = (
+        np.asarray(cv2.LUT(np.ascontiguousarray(img), _UNIT_LEVELS), dtype=np.float32)
+        if img.dtype == np.uint8 else np.ascontiguousarray(img, dtype=np.float32) / 255.0)
     outer = p.color_outer if p.color_outer is not None else 0.5 * p.spacing + 1.0
     side = np.linspace(p.color_inner, outer, p.color_samples)
     along = np.linspace(-0.5 * p.spacing, 0.5 * p.spacing, p.color_samples)
