@@ -63,8 +63,8 @@ def similarity(pl: Primitives2D, pr: Primitives2D, il: I64, ir: I64,
     d_l = colour_distance(pl.color_left[il], pr.color_left[ir])
     d_r = colour_distance(pl.color_right[il], pr.color_right[ir])
     d_m = colour_distance(pl.color_middle[il], pr.color_middle[ir])
-    line_like = (np.abs(np.cos(pl.phase[il])) > np.sqrt(0.5)) & (
-        np.abs(np.cos(pr.phase[ir])) > np.sqrt(0.5))
+    line_like = ((np.abs(np.cos(pl.phase)) > np.sqrt(0.5))[il]
+                 & (np.abs(np.cos(pr.phase)) > np.sqrt(0.5))[ir])
     s_colour = 1.0 - np.where(line_like, (d_l + d_r + d_m) / 3.0, 0.5 * (d_l + d_r))
     return (w_t * s_theta + w_p * s_phase + w_c * s_colour) / (w_t + w_p + w_c)
 
@@ -114,12 +114,13 @@ def match(pl: Primitives2D, pr: Primitives2D, focal: float, baseline: float,
     if len(pl) == 0 or len(pr) == 0:
         return empty
     il, ir = _pairs_in_rows(pl.uv[:, 1], pr.uv[:, 1], p.row_window)
-    sin_l = np.sin(pl.theta[il])
-    sin_r = np.sin(pr.theta[ir])
-    ok = (np.abs(sin_l) >= np.sin(p.min_epipolar_angle)) & (np.abs(sin_r) > 1e-3)
-    il, ir, sin_r = il[ok], ir[ok], sin_r[ok]
+    # per primitive, then per pair: far fewer primitives than pairs
+    steep_l = np.abs(np.sin(pl.theta)) >= np.sin(p.min_epipolar_angle)
+    sin_r_all = np.sin(pr.theta)
+    ok = steep_l[il] & (np.abs(sin_r_all) > 1e-3)[ir]
+    il, ir = il[ok], ir[ok]
     dv = pl.uv[il, 1] - pr.uv[ir, 1]
-    du = dv * np.cos(pr.theta[ir]) / sin_r  # along the right line to row v_L
+    du = dv * np.cos(pr.theta)[ir] / sin_r_all[ir]  # along the right line to row v_L
     disparity = pl.uv[il, 0] - (pr.uv[ir, 0] + du)
     z_near, z_far = p.z_range or (0.0, math.inf)  # None: any positive disparity
     with np.errstate(divide="ignore"):

@@ -57,11 +57,19 @@ class Primitives3D:
         return len(self.position)
 
 
+def cross(a: F64, b: F64) -> F64:
+    """Row-wise a × b of (N, 3) arrays: ``np.cross``'s arithmetic without its per-call set-up
+    (which costs more than the products at these sizes)."""
+    a0, a1, a2 = a[:, 0], a[:, 1], a[:, 2]
+    b0, b1, b2 = b[:, 0], b[:, 1], b[:, 2]
+    return np.column_stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
+
+
 def back_planes(P: F64, uv: F64, theta: F64) -> F64:
     """(N, 4) planes Pᵀ l through the camera centre and the image lines (uv, θ)."""
     xh = np.column_stack([uv, np.ones(len(uv))])
     dh = np.column_stack([np.cos(theta), np.sin(theta), np.zeros(len(uv))])
-    return np.cross(xh, dh) @ P
+    return cross(xh, dh) @ P
 
 
 def intersect(P1: F64, P2: F64, uv_l: F64, th_l: F64, uv_r: F64, th_r: F64
@@ -73,7 +81,7 @@ def intersect(P1: F64, P2: F64, uv_l: F64, th_l: F64, uv_r: F64, th_r: F64
     """
     pi_l, pi_r = back_planes(P1, uv_l, th_l), back_planes(P2, uv_r, th_r)
     n_l, n_r = pi_l[:, :3], pi_r[:, :3]
-    t = np.cross(n_l, n_r)
+    t = cross(n_l, n_r)
     norm_t = np.linalg.norm(t, axis=1)
     sin_angle = norm_t / np.maximum(np.linalg.norm(n_l, axis=1) * np.linalg.norm(n_r, axis=1),
                                     1e-300)
@@ -149,9 +157,15 @@ def _covariances(P1: F64, P2: F64, pl: Primitives2D, pr: Primitives2D, il: NDArr
         (lambda e: (uv_l, th_l, uv_r + e * n_r, th_r), h_x, params.sigma_perpendicular),
         (lambda e: (uv_l, th_l, uv_r, th_r + e), h_t, params.sigma_theta),
     )
-    for args, h, sigma in perturbations:
-        xp, tp, _, _ = intersect(P1, P2, *args(h))
-        xm, tm, _, _ = intersect(P1, P2, *args(-h))
+    n = len(il)
+    batch = [args(sign * h) for args, h, _ in perturbations for sign in (1.0, -1.0)]
+    if n != 1:  # the eight reconstructions in one call
+        xs, ts, _, _ = intersect(P1, P2, *(np.concatenate(a) for a in zip(*batch, strict=True)))
+    else:  # one by one: numpy multiplies a single row apart, rounded differently
+        xs, ts = (np.concatenate(a) for a in zip(*(intersect(P1, P2, *b)[:2] for b in batch),
+                                                 strict=True))
+    xs, ts = xs.reshape(len(perturbations), 2, n, 3), ts.reshape(len(perturbations), 2, n, 3)
+    for (_, h, sigma), (xp, xm), (tp, tm) in zip(perturbations, xs, ts, strict=True):
         jx = (xp - xm) / (2.0 * h) * sigma
         jt = (tp - tm) / (2.0 * h) * sigma
         cov_x += jx[:, :, None] * jx[:, None, :]
