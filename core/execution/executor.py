@@ -41,7 +41,7 @@ class ExecutionConfig:
             (``SimulationInterface.ft_thresholds``), else :data:`DEFAULT_THRESHOLDS`.
         lift_height: how far the TCP rises after closing [m] (60 % or 40 % of it when the
             arm cannot rise that far in a straight line; all of it in joint space where only
-            another configuration gets there, :meth:`GraspExecutor._bent_leg`).
+            another configuration gets there, :meth:`GraspExecutor._bent_rise`).
         hold_time: how long the object is held still before the aperture is read again [s].
         settle_time: longest wait for the arm to stop after a motion [s].
         carry: carry the object to the drop zone and release it there.
@@ -90,10 +90,7 @@ def crossing_stops(heights: NDArray[np.float64], most: int = 8) -> list[int]:
 
 
 RISE_DRIFT = 0.03
-"""Farthest the TCP may stray from the vertical [m] on a rise or a lowering bent in joint
-space."""
-BENT_SAG = 0.01
-"""Deepest a crossing bent in joint space may sag below the crossing height [m]."""
+"""Farthest the TCP may stray from the vertical [m] on a rise in joint space."""
 RISE_TURNS = tuple(np.radians([0.0, 45.0, -45.0, 90.0, -90.0]))
 """Turns of the grasp's orientation about the vertical a carry's rise tries [rad]."""
 
@@ -240,7 +237,7 @@ class GraspExecutor:
             if lift is None:  # another configuration up there (an arm beside a torso)
                 up = r.tcp_pose()
                 up[2, 3] += cfg.lift_height
-                lift = self._bent_leg(r.q, up, rising=True)
+                lift = self._bent_rise(r.q, up)
             if lift is None:
                 raise _Abort("no IK solution for the lift")
             self._move("lift", lift, res, monitor="lift")
@@ -324,11 +321,12 @@ class GraspExecutor:
         The hand rises towards the wanted crossing (``carry_rise`` above the drop pose, and
         ``crossing``) in a straight line as far as it gets, with the grasp's orientation turned
         about the vertical by one of :data:`RISE_TURNS` (the held object hangs the same) or the
-        drop's. An arm that needs another configuration up there gets there in joint space
-        (:meth:`_bent_leg`: the TCP never goes down and stays near the vertical). From the
-        highest rise it crosses over and lowers, turning to the drop orientation or keeping its
-        own (the drop zone does not care), in a straight line or bent (never lower than the
-        crossing); or from :data:`CROSSING_STEP` lower, and so on."""
+        drop's. From the highest rise it crosses over and lowers in straight lines, turning to
+        the drop orientation or keeping its own (the drop zone does not care); or from
+        :data:`CROSSING_STEP` lower, and so on. (Legs in joint space, :meth:`_bent_rise`, where
+        a straight line cannot go, crossed higher but lost more held objects on the way:
+        ARMAR-III, complex-1…5 seed 41, 20 rounds, 64 of 132 successful grasps reached the drop
+        zone against 88 of 152.)"""
         rise = self.config.carry_rise
         if rise <= 0:
             return None
@@ -344,10 +342,6 @@ class GraspExecutor:
             rises.append(rising)
             if self.kin.fk(rising[-1])[2, 3] >= wanted - 1e-3:
                 break
-        else:
-            bent = self._bent_leg(q0, _posed(here, here, wanted), rising=True)
-            if bent is not None:
-                rises.append(bent)
         tops = [np.array([self.kin.fk(qk)[2, 3] for qk in r]) for r in rises]
         for k in np.argsort([-t[-1] for t in tops], kind="stable"):
             rising, heights = rises[k], tops[k]
@@ -357,25 +351,20 @@ class GraspExecutor:
                     over = _posed(goal, crossing_as, top)
                     across = cartesian_path(self.kin, rising[i], over, motion)
                     if across is None:
-                        across = self._bent_leg(rising[i], over, above=top - BENT_SAG)
-                    if across is None:
                         continue
                     lowered = _posed(goal, self.kin.fk(across[-1]))
                     down = cartesian_path(self.kin, across[-1], lowered, motion)
-                    if down is None:
-                        down = self._bent_leg(across[-1], lowered, rising=False)
                     if down is not None:
                         return np.vstack([q0[None], rising[1:i + 1], across[1:]]), down
         return None
 
-    def _bent_leg(self, q: NDArray[np.float64], target: NDArray[np.float64], *,
-                  rising: bool | None = None, above: float | None = None
-                  ) -> NDArray[np.float64] | None:
-        """Joint waypoints from ``q`` to an IK solution of ``target`` turned about the vertical
-        (every 30°, the least turn first), for an arm that cannot follow the straight line from
-        its configuration: accepted when, along the joint-space line, the TCP never goes down
-        (``rising`` True) or up (False) and strays at most :data:`RISE_DRIFT` from the vertical,
-        or stays above ``above`` [m]; None if no turn is accepted."""
+    def _bent_rise(self, q: NDArray[np.float64], target: NDArray[np.float64]
+                   ) -> NDArray[np.float64] | None:
+        """Joint waypoints from ``q`` up to an IK solution of ``target`` turned about the
+        vertical (every 30°, the least turn first), for an arm that cannot rise in a straight
+        line from its configuration but can get there in another one: accepted when, along the
+        joint-space line, the TCP never goes down and strays at most :data:`RISE_DRIFT` from the
+        vertical; None if no turn is accepted."""
         jump = 0.5 * self.config.motion.max_joint_jump
         for angle in sorted(np.radians(np.arange(-180.0, 180.0, 30.0)), key=abs):
             ik = self.kin.ik(_yawed(target, float(angle)), seed=q, max_attempts=3)
@@ -384,15 +373,8 @@ class GraspExecutor:
             n = max(int(np.ceil(np.abs(ik.q - q).max() / jump)), 1)
             path = q + (ik.q - q) * np.linspace(0.0, 1.0, n + 1)[:, None]
             tcp = np.array([self.kin.fk(qk)[:3, 3] for qk in path])
-            ok = True
-            if rising is not None:
-                dz = np.diff(tcp[:, 2]) * (1.0 if rising else -1.0)
-                vertical = tcp[0, :2] if rising else tcp[-1, :2]
-                ok = bool(np.all(dz > -1e-3)) and float(
-                    np.linalg.norm(tcp[:, :2] - vertical, axis=1).max()) <= RISE_DRIFT
-            if above is not None:
-                ok = ok and float(tcp[:, 2].min()) >= above
-            if ok:
+            drift = float(np.linalg.norm(tcp[:, :2] - tcp[0, :2], axis=1).max())
+            if np.all(np.diff(tcp[:, 2]) > -1e-3) and drift <= RISE_DRIFT:
                 return path
         return None
 

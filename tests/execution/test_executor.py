@@ -280,7 +280,7 @@ def test_an_arm_beside_a_torso_rises_in_joint_space_where_a_straight_line_cannot
         up = ex.kin.fk(q)
         up[2, 3] = 1.15
         assert cartesian_path(ex.kin, q, up, ex.config.motion) is None
-        bent = ex._bent_leg(q, up, rising=True)
+        bent = ex._bent_rise(q, up)
         assert bent is not None
         tcp = np.array([ex.kin.fk(qk)[:3, 3] for qk in bent])
         assert np.all(np.diff(tcp[:, 2]) > -1e-3) and abs(tcp[-1, 2] - 1.15) < 1e-3
