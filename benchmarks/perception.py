@@ -7,8 +7,8 @@ one thread before numpy, scipy and OpenCV start (``OMP_NUM_THREADS``, ``OPENBLAS
 simulator's ``default`` scene rendered by the usual rig (640 × 480, f = 540 px) and by the same
 rig at 1024 × 768 with the focal length scaled (f = 864 px: the same field of view). Each size
 runs ``--repeats`` times after one warm-up run (precomputed filters are then cached, as in a
-running system); reported are the median per stage and of the total, the 150 ms target at
-640 × 480, and ratios against baselines measured in the same process: 1024 × 768 against
+running system); reported are the median per stage and of the total, the 100 ms target at
+640 × 480 (issue #13), and ratios against baselines measured in the same process: 1024 × 768 against
 640 × 480 (compare with the pixel ratio 2.56), and the total against the filter stage alone.
 
     python benchmarks/perception.py [--repeats 9] [--json FILE] [--all-cores]
@@ -23,8 +23,8 @@ import statistics
 import sys
 import time
 
-TARGET = 0.150
-"""Target median time of a 640 × 480 pair on one core [s]."""
+TARGET = 0.100
+"""Target median time of a 640 × 480 pair on one core [s] (issue #13: the edges, ≤ 100 ms)."""
 SIZES = ((640, 480), (1024, 768))
 
 
