@@ -4,7 +4,10 @@
   ``objects``) in ``rounds`` poses (``single:<object>@K``, K = 0 … rounds − 1), a few attempts
   each (default 3).
 - ``complex`` — the paper's complex scenes (§5.3.2): ``complex-1`` … ``complex-5``, 30
-  attempts each (``attempts`` shortens), ``rounds`` repetitions of each with different seeds.
+  attempts each (``attempts`` shortens), ``rounds`` repetitions of each with different seeds;
+  round r's scenes lay the same objects out anew (``complex-k:<seed>``; round 0 of seed 0 is
+  the fixed scenes): with the same layout every time, a deterministic backend ran the same
+  five rounds again (20 "rounds" were 5 rounds, each counted four times).
 - ``pile`` / ``packed`` — VGN's clutter-removal protocol (Breyer et al. 2020): ``rounds``
   rounds of 5 objects each; a round ends after two sensed failures in a row, when nothing is
   left to try (the workspace is clear) or after ``attempts`` (default 15) attempts.
@@ -106,7 +109,10 @@ def scenes(protocol: str, rounds: int, seed: int, objects: list[str] | None = No
             library.get(n)  # an unknown name lists the valid ones
         return [f"single:{n}@{k}" for n in names for k in range(rounds)]
     if protocol == "complex":
-        return [f"complex-{k}" for _ in range(rounds) for k in range(1, 6)]
+        # round 0 of seed 0 is the fixed scenes; every other round lays their objects out
+        # anew (a deterministic backend would otherwise repeat the same five rounds)
+        return [f"complex-{k}:{round_seed(seed, r)}" if round_seed(seed, r) else f"complex-{k}"
+                for r in range(rounds) for k in range(1, 6)]
     if protocol in ("pile", "packed"):
         return [f"{protocol}:{round_seed(seed, r)}" for r in range(rounds)]
     raise UnknownNameError("bench protocol", protocol, PROTOCOLS)

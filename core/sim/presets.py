@@ -4,7 +4,8 @@
 - ``single:<object>[@K]`` — one library object; pose index K varies position and yaw
   (K = 0: workspace centre, yaw 0; every third K lays a non-hollow object on its side).
 - ``clutter:<N>`` — N random library objects side by side (seed from ``--seed``, default 0).
-- ``complex-1`` … ``complex-5`` — 8–12 objects with heavy occlusion, fixed seeds.
+- ``complex-1[:L]`` … ``complex-5[:L]`` — 8–12 objects with heavy occlusion, fixed seeds; layout
+  L > 0 lays the same objects out anew (the bench's rounds, so that they differ).
 - ``pile[:K]`` / ``packed[:K]`` — VGN-style round K of 5 objects: dropped in a heap / upright
   side by side.
 
@@ -26,8 +27,8 @@ from ega.sim import library
 from ega.sim.placing import PILE_MAX_HEIGHT, PlacementError, beside, place_growing, place_pile
 from ega.sim.scene import Placement, Scene, Workspace
 
-PRESET_FORMS = ["default", "single:<object>[@K]", "clutter:<N>", "complex-1", "complex-2",
-                "complex-3", "complex-4", "complex-5", "pile[:K]", "packed[:K]"]
+PRESET_FORMS = ["default", "single:<object>[@K]", "clutter:<N>", "complex-1[:L]", "complex-2[:L]",
+                "complex-3[:L]", "complex-4[:L]", "complex-5[:L]", "pile[:K]", "packed[:K]"]
 ROUND_OBJECTS = ["cup", "cup_small", "mug", "bowl", "box_small", "box_medium", "can", "tape",
                  "block", "block_long", "bar"]
 """Objects drawn for pile and packed rounds (small enough to heap up)."""
@@ -66,9 +67,9 @@ def load_scene(spec: str | Path, *, seed: int | None = None, pose: int | None = 
         return single(obj, _int(text, k_text, "pose index") if k_text else (pose or 0), ws)
     if name == "clutter" and arg:
         return clutter(_int(text, arg, "number of objects"), seed or 0, ws, redraw)
-    if name.startswith("complex-") and not arg and name[8:].isdigit() and \
-            int(name[8:]) in COMPLEX:
-        return complex_scene(int(name[8:]), ws, redraw)
+    if name.startswith("complex-") and name[8:].isdigit() and int(name[8:]) in COMPLEX:
+        layout = _int(text, arg, "layout") if arg else 0
+        return complex_scene(int(name[8:]), ws, redraw, layout)
     if name in ("pile", "packed"):
         # pile:K names its draw; a bare pile takes the run's seed
         rnd = _int(text, arg, "round") if arg else (seed or 0)
@@ -139,15 +140,19 @@ COMPLEX_HALF_SIZE = (0.12, 0.16)
 region."""
 
 
-def complex_scene(k: int, region: Workspace | None = None, redraw: int = 0) -> Scene:
+def complex_scene(k: int, region: Workspace | None = None, redraw: int = 0,
+                  layout: int = 0) -> Scene:
     """complex-k: a tight cluster, some objects dropped on top of others (occlusion), centred
-    in ``region`` (default :class:`Workspace()`); ``redraw`` > 0 lays the same objects out
-    anew (used when a layout settles on the robot)."""
+    in ``region`` (default :class:`Workspace()`); ``layout`` > 0 lays the same objects out
+    anew (layout 0 is the fixed scene), ``redraw`` > 0 too (used when a layout settles on the
+    robot)."""
     n, seed = COMPLEX[k]
     rng = np.random.default_rng(seed)
     names = [m for m in library.names() if m != "heavy"]
     objs = [library.get(names[int(i)]) for i in rng.integers(len(names), size=n)]
-    if redraw:
+    if layout:
+        rng = np.random.default_rng([seed, layout, redraw])
+    elif redraw:
         rng = _rng(seed, redraw)
     n_floor = int(math.ceil(0.75 * n))
     region = region or Workspace()
@@ -171,7 +176,8 @@ def complex_scene(k: int, region: Workspace | None = None, redraw: int = 0) -> S
         above.append(moved or p)
         if moved is None:
             top = p.z_range()[1] + 0.01
-    return Scene(f"complex-{k}", seed, tuple(floor + above), workspace=ws)
+    return Scene(f"complex-{k}:{layout}" if layout else f"complex-{k}", seed,
+                 tuple(floor + above), workspace=ws)
 
 
 PILE_CORRAL = 0.1

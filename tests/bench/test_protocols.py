@@ -23,6 +23,21 @@ def test_complex_and_clutter_protocols():
     jobs = plan_rounds("complex", embodiment="rx60_parallel", attempts=5)
     assert [j.scene for j in jobs] == [f"complex-{k}" for k in range(1, 6)]
     assert all(j.attempts == 5 for j in jobs)
+    more = plan_rounds("complex", embodiment="rx60_parallel", rounds=2, seed=41)
+    assert [j.scene for j in more][4:6] == ["complex-5:41000", "complex-1:41001"]
+
+
+def test_complex_rounds_lay_the_same_objects_out_anew():
+    """A deterministic backend ran the same five rounds again when every round had the fixed
+    layout: 20 rounds counted 5, four times each."""
+    from ega.sim import load_scene
+
+    fixed, again = load_scene("complex-3"), load_scene("complex-3:41002")
+    assert [p.obj.name for p in fixed.placements] == [p.obj.name for p in again.placements]
+    assert [p.position for p in fixed.placements] != [p.position for p in again.placements]
+    assert [p.position for p in load_scene("complex-3:41002").placements] == \
+        [p.position for p in again.placements]
+    assert again.name == "complex-3:41002"
     pile = plan_rounds("pile", embodiment="rx60_parallel", rounds=3, seed=2)
     assert [j.scene for j in pile] == ["pile:2000", "pile:2001", "pile:2002"]
     assert all(j.max_failures == 2 and j.attempts == 15 for j in pile)
