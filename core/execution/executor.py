@@ -18,6 +18,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ega.execution.ftmonitor import DEFAULT_THRESHOLDS, CollisionThresholds, FTMonitor
+from ega.execution.known_grasps import rot_z
 from ega.execution.motion import Diverged, MotionRunner, StepStats, get_state, set_state
 from ega.execution.outcome import AttemptResult, GroundTruth, Outcome, sensed_after_close
 from ega.execution.robot import SimRobot
@@ -97,9 +98,8 @@ RISE_TURNS = tuple(np.radians([0.0, 45.0, -45.0, 90.0, -90.0]))
 
 def _yawed(T: NDArray[np.float64], angle: float) -> NDArray[np.float64]:
     """``T`` turned about the world's vertical through its origin by ``angle`` [rad]."""
-    c, s = np.cos(angle), np.sin(angle)
     out = T.copy()
-    out[:3, :3] = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]) @ T[:3, :3]
+    out[:3, :3] = rot_z(angle) @ T[:3, :3]
     return out
 
 
@@ -152,7 +152,6 @@ class GraspExecutor:
         self.speeds = np.asarray(robot.embodiment.joint_speeds, float)
         self._truth: TruthTracker | None = None
         self._sense = 1
-        self._crossing: float | None = None
 
     # --- public ----------------------------------------------------------------------------
 
@@ -165,7 +164,6 @@ class GraspExecutor:
         joint space; ``crossing``: lowest TCP height [m] at which the held object clears the
         seen scene on its way to the drop zone (:func:`crossing_height`), None: only
         ``carry_rise`` above the drop pose."""
-        self._crossing = crossing
         w = self.robot.world
         state0 = get_state(w.model, w.data)
         truth = TruthTracker(self.robot)
@@ -177,7 +175,8 @@ class GraspExecutor:
         res = AttemptResult(Outcome.ABORTED, GroundTruth())
         res.apertures["start"] = self.robot.aperture()
         try:
-            self._attempt(np.asarray(tcp, float), float(aperture), int(sense), path, res, truth)
+            self._attempt(np.asarray(tcp, float), float(aperture), int(sense), path, res, truth,
+                          crossing)
         except _Abort as exc:
             res.label, res.reason = Outcome.ABORTED, str(exc)
             self._safe_home(res, truth)
@@ -193,7 +192,7 @@ class GraspExecutor:
     # --- the sequence ----------------------------------------------------------------------
 
     def _attempt(self, tcp: NDArray, aperture: float, sense: int, path: NDArray | None,
-                 res: AttemptResult, truth: TruthTracker) -> None:
+                 res: AttemptResult, truth: TruthTracker, crossing: float | None) -> None:
         r, cfg, hand = self.robot, self.config, self.robot.interface.hand
         d_app = r.embodiment.capabilities.approach_distance
         approach = tcp @ _translate(0.0, 0.0, -d_app)
@@ -272,7 +271,7 @@ class GraspExecutor:
             if cfg.carry:
                 self.runner.payload = truth.carried_geoms()
                 try:
-                    self._carry(res)
+                    self._carry(res, crossing)
                 finally:
                     self.runner.payload = None
             self._release_and_home(res, truth, tcp_retreat=0.0, released_key="released")
@@ -285,14 +284,14 @@ class GraspExecutor:
                           f"{lt:.2f} N·m, in phase {res.phase!r}; backed off and went home")
             self._back_off(res, truth)
 
-    def _carry(self, res: AttemptResult) -> None:
+    def _carry(self, res: AttemptResult, crossing: float | None) -> None:
         r = self.robot
         goal = r.interface.drop_tcp.copy()
         here = self.kin.fk(r.q)
         if r.embodiment.capabilities.symmetric and \
                 float(here[:3, 0] @ goal[:3, 0]) < 0:  # X and −X are the same grasp
             goal[:3, :2] *= -1.0
-        legs = self._over_the_top(r.q, here, goal)
+        legs = self._over_the_top(r.q, here, goal, crossing)
         if legs is not None:
             self._move("carry", legs[0], res, monitor="held")
             try:
@@ -312,7 +311,7 @@ class GraspExecutor:
         self._move("carry", path, res, monitor="held")
 
     def _over_the_top(self, q: NDArray[np.float64], here: NDArray[np.float64],
-                      goal: NDArray[np.float64]
+                      goal: NDArray[np.float64], crossing: float | None = None
                       ) -> tuple[NDArray[np.float64], NDArray[np.float64]] | None:
         """Joint waypoints up and across at the crossing height, then down to ``goal`` (the
         second array, a phase of its own: touching the heap in the drop zone there is setting
@@ -331,7 +330,7 @@ class GraspExecutor:
         if rise <= 0:
             return None
         z_here, z_goal = float(here[2, 3]), float(goal[2, 3])
-        wanted = max(z_here, z_goal + rise, -np.inf if self._crossing is None else self._crossing)
+        wanted = max(z_here, z_goal + rise, -np.inf if crossing is None else crossing)
         q0 = np.asarray(q, float)
         motion = self.config.motion
         rises = []

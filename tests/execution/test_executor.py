@@ -89,8 +89,7 @@ def test_the_carry_crosses_as_high_as_the_scene_needs_and_the_arm_can(rx60, worl
     q0 = ex.kin.ik(start, seed=rx60.home).q
     here = ex.kin.fk(q0)
     for wanted in (goal[2, 3] + 0.2, 5.0):  # reachable, and far above the arm's reach
-        ex._crossing = wanted
-        legs = ex._over_the_top(q0, here, goal)
+        legs = ex._over_the_top(q0, here, goal, wanted)
         assert legs is not None
         z = np.array([ex.kin.fk(q)[2, 3] for q in legs[0]])
         np.testing.assert_allclose(ex.kin.fk(legs[1][-1])[:3, 3], goal[:3, 3], atol=1e-3)

@@ -90,6 +90,12 @@ def rectified_baseline(rect: Rectification) -> float:
     return float(-rect.P2[0, 3] / rect.P2[0, 0])
 
 
+def full_depth_range(focal: float, baseline: float, width: int) -> tuple[float, float]:
+    """The depths [m] searched where nothing narrows them: from a disparity of half the image
+    ``width`` [px] (focal [px], baseline [m]) out to infinity."""
+    return focal * baseline / (width / 2), math.inf
+
+
 def disparity_range(focal: float, baseline: float, z_range: tuple[float, float]
                     ) -> tuple[int, int]:
     """(minDisparity, numDisparities) covering depths ``z_range`` [m] for focal [px] and
@@ -247,7 +253,7 @@ def dense_depth(left: NDArray[np.uint8], right: NDArray[np.uint8], rect: Rectifi
                                                f"the calibration, got {width}x{height}")
     scale = matching_scale(width, int(p.max_width))
     focal, baseline = rect.focal, rectified_baseline(rect)
-    z_range = p.z_range or (focal * baseline / (width / 2), math.inf)  # None: the full range
+    z_range = p.z_range or full_depth_range(focal, baseline, width)
     d_min, n_disp = disparity_range(focal / scale, baseline, z_range)
     small_l, small_r = _shrink(left, scale), _shrink(right, scale)
     h, w = small_l.shape[:2]

@@ -12,7 +12,6 @@ at a depth jump, a match of their near side (:mod:`~ega.vision_backends.stereo.o
 
 from __future__ import annotations
 
-import math
 import os
 import time
 from collections.abc import Mapping
@@ -29,7 +28,13 @@ from ega.primitives import PrimitiveSet
 from ega.specs import Capture
 from ega.timing import StageTimer
 from ega.vision_backends.stereo.contours import link_contours
-from ega.vision_backends.stereo.dense import DenseDepth, dense_depth, disparity_window
+from ega.vision_backends.stereo.dense import (
+    DenseDepth,
+    dense_depth,
+    disparity_window,
+    full_depth_range,
+    rectified_left_camera,
+)
 from ega.vision_backends.stereo.extract import Primitives2D, extract_primitives
 from ega.vision_backends.stereo.idim import intrinsic_dimensionality, nearest_pixel
 from ega.vision_backends.stereo.match import Matches, match
@@ -102,23 +107,23 @@ def search_depths(rect: Rectification, workspace: NDArray | None, width: int,
     """Depths [m] (near, far) to search in the rectified left camera: those of the part of
     ``workspace`` ((2, 3) box [m], world frame) that the left image sees (the box sampled on an
     11 × 11 × 11 grid), ± ``margin`` [m]; or, without a workspace (or none of it in view), the
-    full range: from a disparity of half the image ``width`` [px] out to infinity."""
-    near_full = rect.focal * rect.baseline / (width / 2)
+    full range (:func:`~ega.vision_backends.stereo.dense.full_depth_range`)."""
+    full = full_depth_range(rect.focal, rect.baseline, width)
     if workspace is None:
-        return near_full, math.inf
+        return full
     box = np.asarray(workspace, float).reshape(2, 3)
     axes = [np.linspace(box[0, i], box[1, i], 11) for i in range(3)]
     grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
-    T = np.linalg.inv(rect.T_world_rect)
-    X = grid @ T[:3, :3].T + T[:3, 3]
-    X = X[X[:, 2] > 1e-6]
-    uvw = X @ rect.P1[:, :3].T + rect.P1[:, 3]
-    u, v = uvw[:, 0] / uvw[:, 2], uvw[:, 1] / uvw[:, 2]
+    camera = rectified_left_camera(rect)
+    uv = camera.project(grid)  # NaN behind the camera
     w, h = rect.size
-    z = X[(u >= 0) & (u < w) & (v >= 0) & (v < h), 2]
-    if z.size == 0:
-        return near_full, math.inf
-    return max(float(z.min()) - margin, near_full), float(z.max()) + margin
+    with np.errstate(invalid="ignore"):
+        seen = (uv[:, 0] >= 0) & (uv[:, 0] < w) & (uv[:, 1] >= 0) & (uv[:, 1] < h)
+    if not seen.any():
+        return full
+    T = np.linalg.inv(camera.T_world_camera)
+    z = grid[seen] @ T[2, :3] + T[2, 3]
+    return max(float(z.min()) - margin, full[0]), float(z.max()) + margin
 
 
 def with_search_depths(p: StereoParams, rect: Rectification, workspace: NDArray | None,
