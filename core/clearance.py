@@ -189,12 +189,19 @@ def between_fingers(points: FloatArray, tcp: FloatArray, aperture: FloatArray | 
     return np.where(np.asarray(sense) == OPEN, np.isfinite(x), inside)
 
 
-def own_contour_points(grasps: Oppositions, k: int, primitives: PrimitiveSet) -> FloatArray:
-    """(M, 3) positions of the primitives of grasp ``k``'s two contours that lie between its
-    fingers (:func:`between_fingers`) [m]: the contacts the tool check exempts."""
+def contour_points(grasps: Oppositions, k: int, primitives: PrimitiveSet) -> FloatArray:
+    """(M, 3) positions of the primitives of grasp ``k``'s two contours [m]."""
     cs = {int(c) for c in grasps.contours[k] if 0 <= c < len(primitives.contours)}
     if not cs:
         return np.zeros((0, 3))
-    pts = primitives.position[np.concatenate([primitives.contours[c] for c in sorted(cs)])]
+    return primitives.position[np.concatenate([primitives.contours[c] for c in sorted(cs)])]
+
+
+def own_contour_points(grasps: Oppositions, k: int, primitives: PrimitiveSet) -> FloatArray:
+    """(M, 3) positions of the primitives of grasp ``k``'s two contours that lie between its
+    fingers (:func:`between_fingers`) [m]: the contacts the tool check exempts."""
+    pts = contour_points(grasps, k, primitives)
+    if not len(pts):
+        return pts
     return pts[between_fingers(pts, grasps.tcp[k], float(grasps.aperture[k]),
                                int(grasps.sense[k]))]

@@ -66,12 +66,15 @@ class CollisionWorld:
         reference: configuration whose robot/environment contacts are ignored (home).
         like: another world of the same cells (the hand at another opening): its octree is
             shared, and the cells it found on the robot are not looked for again.
+        held: (K, 3) points in the TCP frame [m] whose convex hull hangs from the hand (an
+            object it carries): part of the robot for :meth:`in_collision` (against surfaces
+            and cells, not against the arm).
     """
 
     def __init__(self, kinematics: Kinematics, surfaces: Sequence[SurfaceBox] = (FLOOR,),
                  points: ArrayLike | None = None, cube: float = 0.01,
-                 reference: ArrayLike | None = None, *, like: CollisionWorld | None = None
-                 ) -> None:
+                 reference: ArrayLike | None = None, *, like: CollisionWorld | None = None,
+                 held: ArrayLike | None = None) -> None:
         self.kinematics = kinematics
         model = kinematics.model
         geom = pin.GeometryModel(kinematics.collision_model)  # a copy: we add to it
@@ -112,10 +115,13 @@ class CollisionWorld:
             env_ids.append(self._tree_id)
         last = model.njoints - 1
         self.tool_ids = [g for g in robot_ids if geom.geometryObjects[g].parentJoint == last]
+        if held is not None:
+            robot_ids = robot_ids + [geom.addGeometryObject(_hanging(kinematics, held))]
         for r in robot_ids:
             for e in env_ids:
                 geom.addCollisionPair(pin.CollisionPair(r, e))
         self.geometry = geom
+        self._env_ids = env_ids
         self._all = pin.GeometryData(geom)
         self._ignore_touching(q_ref, env_ids, robot_ids)
         self._tool = pin.GeometryData(geom)
@@ -140,6 +146,18 @@ class CollisionWorld:
         for k, pair in enumerate(self.geometry.collisionPairs):
             env_pair = pair.first in env_ids or pair.second in env_ids
             if env_pair and self._all.collisionResults[k].isCollision():
+                self._all.deactivateCollisionPair(k)
+
+    def ignore_self_contacts(self, q: ArrayLike) -> None:
+        """Ignore from now on the robot's own pairs (arm links, held object) that touch at
+        ``q``."""
+        pin.computeCollisions(self.kinematics.model, self.data, self.geometry, self._all,
+                              np.asarray(q, float), False)
+        env = set(self._env_ids)
+        for k, pair in enumerate(self.geometry.collisionPairs):
+            if pair.first in env or pair.second in env:
+                continue
+            if self._all.collisionResults[k].isCollision():
                 self._all.deactivateCollisionPair(k)
 
     def in_collision(self, q: ArrayLike) -> bool:
@@ -200,6 +218,35 @@ class CollisionWorld:
                 if np.any(d2 > reach * reach):
                     return True
         return False
+
+
+def _hanging(kinematics: Kinematics, held: ArrayLike) -> pin.GeometryObject:
+    """The convex hull of ``held`` (K, 3) TCP-frame points [m], fixed to the last joint."""
+    model = kinematics.model
+    data = model.createData()
+    q = pin.neutral(model)
+    pin.framesForwardKinematics(model, data, q)
+    last = model.njoints - 1
+    fid = model.getFrameId(kinematics.tcp_frame)
+    joint_tcp = data.oMi[last].inverse() * data.oMf[fid]
+    pts = np.asarray(held, float).reshape(-1, 3)
+    hull = coal.Convex.convexHull([np.asarray(p) for p in pts], False, "")
+    return pin.GeometryObject("held", last, 0, joint_tcp, hull)
+
+
+def off_robot(kinematics: Kinematics, cells: ArrayLike, q: ArrayLike, cube: float,
+              margin: float = 0.01) -> NDArray[np.float64]:
+    """``cells`` (N, 3) world [m] less those within ``margin`` [m] of the robot's collision
+    geometry at ``q`` [rad] (what it touches there)."""
+    c = np.asarray(cells, float).reshape(-1, 3)
+    if not len(c):
+        return c
+    geom = kinematics.collision_model
+    base_inv = np.linalg.inv(kinematics.base_pose)
+    local = c @ base_inv[:3, :3].T + base_inv[:3, 3]
+    near = _on_robot(kinematics, geom, kinematics.model.createData(), np.asarray(q, float),
+                     local, cube, range(geom.ngeoms), margin)
+    return c[~near]
 
 
 def _on_robot(kinematics: Kinematics, geom: pin.GeometryModel, data: pin.Data, q: NDArray,

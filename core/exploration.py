@@ -25,6 +25,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from ega.carry import CarryScene, held_outline
+from ega.clearance import contour_points
 from ega.collision import FLOOR, SurfaceBox, support_height
 from ega.errors import EgaError
 from ega.filters import FilterParams, GraspFilter, in_box
@@ -355,7 +357,8 @@ class Exploration:
                         result = executor.execute(grasps.tcp[k], float(grasps.aperture[k]),
                                                   int(grasps.sense[k]), filtered.paths[k],
                                                   crossing=_crossing(grasps.tcp[k], filtered,
-                                                                     surfaces))
+                                                                     surfaces),
+                                                  carry=_carry_scene(gf, grasps, k, prims))
                     label = result.label.value
                     truth = result.ground_truth
                     memory.record_attempt(
@@ -479,6 +482,21 @@ def _crossing(tcp: NDArray[np.float64], filtered: Any, surfaces: list[SurfaceBox
     if not np.isfinite(support):
         return None
     return crossing_height(tcp, occ.surface_points, support)
+
+
+def _carry_scene(gf: GraspFilter, grasps: Oppositions, k: int, prims: PrimitiveSet
+                 ) -> CarryScene | None:
+    """What the carry of grasp ``k`` plans in: the capture's occupied cells, and the held object
+    outlined by the grasp's own contours down to its support (None in the paper's edges-only
+    world, or when the grasp has no contours or stands on nothing known)."""
+    if gf.occupancy is None:
+        return None
+    tcp = grasps.tcp[k]
+    outline = held_outline(contour_points(grasps, k, prims),
+                           support_height(gf.surfaces, tcp[:3, 3]))
+    if not len(outline):
+        return None
+    return CarryScene(gf.kinematics_at, gf.surfaces, gf.cells, gf.cube, outline, tcp)
 
 
 def world_digest(world: Any) -> str:

@@ -147,6 +147,16 @@ class GraspFilter:
             self._cells, self._cube = self.points, self.params.cube
         self._worlds: dict[float, CollisionWorld] = {}
 
+    @property
+    def cells(self) -> NDArray[np.float64]:
+        """(N, 3) the occupied cell centres (or primitive positions) of the planning world [m]."""
+        return self._cells
+
+    @property
+    def cube(self) -> float:
+        """Edge of the planning world's cells [m]."""
+        return self._cube
+
     def world(self, aperture: float) -> CollisionWorld:
         """The collision world with the hand opened to ``aperture`` (rounded, cached)."""
         step = self.params.aperture_step

@@ -17,6 +17,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
+from ega.carry import CarryScene, path_free, plan_carry, tilt_within
+from ega.collision import CollisionWorld
 from ega.execution.ftmonitor import DEFAULT_THRESHOLDS, CollisionThresholds, FTMonitor
 from ega.execution.known_grasps import rot_z
 from ega.execution.motion import Diverged, MotionRunner, StepStats, get_state, set_state
@@ -30,6 +32,7 @@ from ega.execution.trajectory import (
 )
 from ega.execution.truth import TruthTracker
 from ega.geometry.oppositions import OPEN
+from ega.planning import PlannerOptions
 
 
 @dataclass(frozen=True)
@@ -72,6 +75,21 @@ def thresholds_for(robot: SimRobot, config: ExecutionConfig) -> CollisionThresho
         return config.thresholds
     return robot.interface.ft_thresholds or DEFAULT_THRESHOLDS
 
+
+CARRY_APERTURE_STEP = 0.005
+"""The carry's planning world holds the hand at the sensed aperture rounded to this [m]."""
+CARRY_PLANNER = PlannerOptions(timeout=2.0, resolution=0.002, simplify_time=0.3, waypoints=40)
+"""RRT-Connect settings of a carry planned around the seen scene (checked every ~0.02 rad:
+the held object passes its neighbours closer than an approach does)."""
+
+CARRY_MAX_TILT = float(np.radians(20.0))
+"""A planned carry keeps Z_TCP within this of its direction after the lift [rad]."""
+CARRY_GOALS = 4
+"""Goal configurations over the drop zone a planned carry tries."""
+CARRY_GOAL_OFFSETS = tuple(np.array(o) for o in ((0.0, 0.0, 0.0), (0.0, 0.0, 0.05),
+                                                  (0.05, 0.0, 0.0), (-0.05, 0.0, 0.0),
+                                                  (0.0, 0.05, 0.0), (0.0, -0.05, 0.0)))
+"""Offsets [m] from the drop pose a planned carry may end at (first that works)."""
 
 CROSSING_STEP = 0.03
 """Step [m] between the crossing heights a carry tries, from the highest it reaches down."""
@@ -152,22 +170,26 @@ class GraspExecutor:
         self.speeds = np.asarray(robot.embodiment.joint_speeds, float)
         self._truth: TruthTracker | None = None
         self._sense = 1
+        self._q_grasp = np.asarray(robot.embodiment.home, float)
 
     # --- public ----------------------------------------------------------------------------
 
     def execute(self, tcp: NDArray[np.float64], aperture: float, sense: int = 1,
-                path: NDArray[np.float64] | None = None, crossing: float | None = None
-                ) -> AttemptResult:
+                path: NDArray[np.float64] | None = None, crossing: float | None = None,
+                carry: CarryScene | None = None) -> AttemptResult:
         """One attempt at grasp ``tcp`` (4×4 T_world_tcp [m]) with initial ``aperture`` [m];
         ``sense`` 1 closes, −1 (EGA 2) opens; ``path``: optional (K, n) joint path from the
         current configuration to the approach pose (a planner's), else a straight line in
         joint space; ``crossing``: lowest TCP height [m] at which the held object clears the
         seen scene on its way to the drop zone (:func:`crossing_height`), None: only
-        ``carry_rise`` above the drop pose."""
+        ``carry_rise`` above the drop pose; ``carry``: the capture's planning world and the
+        held object's outline: where the straight legs would take the object through the seen
+        scene, the carry is planned around it (:mod:`ega.carry`)."""
         w = self.robot.world
         state0 = get_state(w.model, w.data)
         truth = TruthTracker(self.robot)
         self._truth, self._sense = truth, int(sense)
+        self._notes: list[str] = []
         self.runner.sampler = truth.sample
         self.monitor.payload_mass, self.monitor.payload_com = 0.0, np.zeros(3)
         self.monitor.reset_filter()
@@ -176,7 +198,7 @@ class GraspExecutor:
         res.apertures["start"] = self.robot.aperture()
         try:
             self._attempt(np.asarray(tcp, float), float(aperture), int(sense), path, res, truth,
-                          crossing)
+                          crossing, carry)
         except _Abort as exc:
             res.label, res.reason = Outcome.ABORTED, str(exc)
             self._safe_home(res, truth)
@@ -192,7 +214,8 @@ class GraspExecutor:
     # --- the sequence ----------------------------------------------------------------------
 
     def _attempt(self, tcp: NDArray, aperture: float, sense: int, path: NDArray | None,
-                 res: AttemptResult, truth: TruthTracker, crossing: float | None) -> None:
+                 res: AttemptResult, truth: TruthTracker, crossing: float | None,
+                 scene: CarryScene | None) -> None:
         r, cfg, hand = self.robot, self.config, self.robot.interface.hand
         d_app = r.embodiment.capabilities.approach_distance
         approach = tcp @ _translate(0.0, 0.0, -d_app)
@@ -217,6 +240,7 @@ class GraspExecutor:
             self._record("close", self.runner.run(None, hand.close_time, hand_still=True), res)
             a = r.aperture()
             res.apertures["closed"] = a
+            self._q_grasp = r.q.copy()
             truth.after_close()
             if not sensed_after_close(a, limit, hand.tolerance):
                 res.label = Outcome.UNSUCCESSFUL
@@ -271,7 +295,7 @@ class GraspExecutor:
             if cfg.carry:
                 self.runner.payload = truth.carried_geoms()
                 try:
-                    self._carry(res, crossing)
+                    self._carry(res, crossing, scene)
                 finally:
                     self.runner.payload = None
             self._release_and_home(res, truth, tcp_retreat=0.0, released_key="released")
@@ -281,10 +305,12 @@ class GraspExecutor:
             lf, lt = exc.args[0].limits if exc.args else (self.thresholds.force,
                                                            self.thresholds.torque)
             res.reason = (f"F/T residual {f:.1f} N / {t:.2f} N·m, thresholds {lf:.1f} N / "
-                          f"{lt:.2f} N·m, in phase {res.phase!r}; backed off and went home")
+                          f"{lt:.2f} N·m, in phase {res.phase!r}; backed off and went home"
+                          + "".join(f"; {n}" for n in self._notes))
             self._back_off(res, truth)
 
-    def _carry(self, res: AttemptResult, crossing: float | None) -> None:
+    def _carry(self, res: AttemptResult, crossing: float | None,
+               scene: CarryScene | None) -> None:
         r = self.robot
         goal = r.interface.drop_tcp.copy()
         here = self.kin.fk(r.q)
@@ -292,23 +318,38 @@ class GraspExecutor:
                 float(here[:3, 0] @ goal[:3, 0]) < 0:  # X and −X are the same grasp
             goal[:3, :2] *= -1.0
         legs = self._over_the_top(r.q, here, goal, crossing)
+        if scene is not None:
+            world = scene.world(round(r.aperture() / CARRY_APERTURE_STEP) * CARRY_APERTURE_STEP,
+                                grasped_at=self._q_grasp, start=r.q)
+            if legs is None or not path_free(world, legs[0]):
+                planned = self._planned_carry(world, r.q, goal)
+                if planned is not None:
+                    self._note(res, "carried along a path planned around the seen scene")
+                    self._move("carry", planned, res, monitor="held")
+                    return
+                self._note(res, "no carry found clear of the seen scene")
         if legs is not None:
             self._move("carry", legs[0], res, monitor="held")
             try:
                 self._move("lower", legs[1], res, monitor="held")
             except _Collision:  # it touched what already lies in the drop zone: put down
                 r.command_arm(r.q)
-                res.reason += ("; " if res.reason else "") + \
-                    "set down on what already lies in the drop zone"
+                self._note(res, "set down on what already lies in the drop zone")
             return
+        self._note(res, "carried in a straight line (no crossing over the top)")
         path = cartesian_path(self.kin, r.q, goal, self.config.motion)
         if path is None:
             ik = self.kin.ik(goal, seed=r.q)
             if not ik.success:
-                res.reason += "; no IK solution for the drop pose, released in place"
+                self._note(res, "no IK solution for the drop pose, released in place")
                 return
             path = np.vstack([r.q, ik.q])
         self._move("carry", path, res, monitor="held")
+
+    def _note(self, res: AttemptResult, text: str) -> None:
+        """Add ``text`` to the attempt's reason (kept after a collision: how it carried)."""
+        self._notes.append(text)
+        res.reason += ("; " if res.reason else "") + text
 
     def _over_the_top(self, q: NDArray[np.float64], here: NDArray[np.float64],
                       goal: NDArray[np.float64], crossing: float | None = None
@@ -356,6 +397,35 @@ class GraspExecutor:
                     if down is not None:
                         return np.vstack([q0[None], rising[1:i + 1], across[1:]]), down
         return None
+
+    def _planned_carry(self, world: CollisionWorld, q: NDArray[np.float64],
+                       goal: NDArray[np.float64]) -> NDArray[np.float64] | None:
+        """A joint path (RRT-Connect, :func:`ega.carry.plan_carry`) from ``q`` to a pose over
+        the drop zone, with robot and held object free of ``world`` and the hand kept upright;
+        None: none within the time budget. The drop zone does not care how the object arrives:
+        the goals are the drop pose and poses :data:`CARRY_GOAL_OFFSETS` from it, with the
+        hand's orientation now or the drop's, turned about the vertical by one of
+        :data:`RISE_TURNS` (at most :data:`CARRY_GOALS` of them, each free and upright)."""
+        kin = world.kinematics
+        here = kin.fk(q)
+        upright = tilt_within(kin, here[:3, 2], CARRY_MAX_TILT)
+        goals: list[NDArray[np.float64]] = []
+        for turned_as in (here, goal):
+            for angle in RISE_TURNS:
+                for offset in CARRY_GOAL_OFFSETS:
+                    T = _posed(goal, _yawed(turned_as, float(angle)))
+                    T[:3, 3] += offset
+                    ik = kin.ik(T, seed=q, max_attempts=1)
+                    if ik.success and upright(ik.q) and not world.in_collision(ik.q):
+                        goals.append(ik.q)
+                        break  # one position per orientation
+                if len(goals) >= CARRY_GOALS:
+                    break
+            if len(goals) >= CARRY_GOALS:
+                break
+        if not goals:
+            return None
+        return plan_carry(world, q, goals, max_tilt=CARRY_MAX_TILT, options=CARRY_PLANNER)
 
     def _bent_rise(self, q: NDArray[np.float64], target: NDArray[np.float64]
                    ) -> NDArray[np.float64] | None:

@@ -176,35 +176,44 @@ def robot_world(embodiment: object, scene: Scene | str | Path, *, seed: int | No
     interface = emb.simulation()
     region = placement_region(emb, interface)
     spec = None if isinstance(scene, Scene) else scene
-    for redraw in range(MAX_REDRAWS + 1):
-        if redraw:  # a compiled world keeps its robot spec attached: take a fresh one
-            interface = emb.simulation()
-        if spec is not None:
-            scene = load_scene(spec, seed=seed, workspace=region, redraw=redraw)
-        placed = place_on(scene, interface.table, region)  # type: ignore[arg-type]
-        if use_rig and interface.rig is not None:
-            placed = dataclasses.replace(placed, rig=interface.rig)
+    drawn = spec is not None and is_drawn(spec)
+    best: tuple[int, int] | None = None  # (objects outside the region, redraw) of a usable draw
+    on_robot: list[str] = []
+
+    def draw(redraw: int) -> tuple[World, SimulationInterface]:
+        itf = emb.simulation() if redraw else interface  # a compiled world keeps its spec
+        placed = scene if spec is None else load_scene(spec, seed=seed, workspace=region,
+                                                       redraw=redraw)
+        placed = place_on(placed, itf.table, region)  # type: ignore[arg-type]
+        if use_rig and itf.rig is not None:
+            placed = dataclasses.replace(placed, rig=itf.rig)
         if look is not None:
             placed = dataclasses.replace(placed, look=look)
-        world = build_world(placed, interface.attachment, settle=settle)
+        return build_world(placed, itf.attachment, settle=settle), itf
+
+    for redraw in range(MAX_REDRAWS + 1 if drawn else 1):
+        world, itf = draw(redraw)
         on_robot = objects_on_robot(world) if settle else []
-        drawn = spec is not None and is_drawn(spec)
-        if settle and drawn and redraw < MAX_REDRAWS:  # a draw's objects must all be workable
-            on_robot += [f"{o} (outside the region of interest)"
-                         for o in objects_outside(world, emb.workspace)]
-        if not on_robot:
-            return world, SimRobot(world, emb, interface)
+        outside = objects_outside(world, emb.workspace) if settle and drawn else []
+        if not on_robot and not outside:
+            return world, SimRobot(world, emb, itf)
+        if not on_robot and (best is None or len(outside) < best[0]):
+            best = (len(outside), redraw)
         world.close()
-        if spec is None or not is_drawn(spec):
-            break
-    raise InputError(str(spec if spec is not None else placed.name), "scene",
+    if best is not None:  # every draw left an object off the region: the one that left fewest
+        world, itf = draw(best[1])
+        return world, SimRobot(world, emb, itf)
+    name = str(spec) if spec is not None else scene.name  # type: ignore[union-attr]
+    raise InputError(name, "scene",
                      f"{', '.join(on_robot)} settled on the robot or away from it "
-                     + (f"in {MAX_REDRAWS + 1} draws" if spec is not None and is_drawn(spec)
+                     + (f"in {MAX_REDRAWS + 1} draws" if drawn
                         else "(move the objects away from the robot)"))
 
 
 MAX_REDRAWS = 5
-"""A drawn scene whose objects settle on the robot is drawn again at most this often."""
+"""A drawn scene whose objects settle on the robot or off the region of interest is drawn
+again at most this often; then the draw with the fewest objects off the region and none on the
+robot is used."""
 PLACEMENT_MARGIN = 0.03
 """Objects' centres keep this far inside the region of interest when the embodiment gives no
 placement region of its own [m]."""

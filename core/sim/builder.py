@@ -110,13 +110,16 @@ def build_spec(scene: Scene, robot: RobotAttachment | None = None) -> mujoco.MjS
 CORRAL_NAME = "corral"
 
 
-def _corral(spec: mujoco.MjSpec, corral: tuple[float, float, float], z0: float) -> None:
-    """Four temporary walls, 0.3 m high, around a square of half-size corral[2] [m]."""
-    x, y, h = corral
+def _corral(spec: mujoco.MjSpec, corral: tuple[float, ...], z0: float) -> None:
+    """Four temporary walls, 0.3 m high, around a rectangle centred at corral[:2] of
+    half-sizes corral[2:4] (a square of half-size corral[2] when only three are given) [m]."""
+    x, y, hx = corral[:3]
+    hy = corral[3] if len(corral) > 3 else hx
     body = spec.worldbody.add_body(name=CORRAL_NAME, pos=[x, y, z0])
     t, height = 0.01, 0.3
-    for k, (dx, dy, sx, sy) in enumerate(((h + t, 0, t, h + 2 * t), (-h - t, 0, t, h + 2 * t),
-                                          (0, h + t, h + 2 * t, t), (0, -h - t, h + 2 * t, t))):
+    for k, (dx, dy, sx, sy) in enumerate(((hx + t, 0, t, hy + 2 * t), (-hx - t, 0, t, hy + 2 * t),
+                                          (0, hy + t, hx + 2 * t, t),
+                                          (0, -hy - t, hx + 2 * t, t))):
         body.add_geom(name=f"{CORRAL_NAME}_{k}", type=mujoco.mjtGeom.mjGEOM_BOX,
                       size=[sx, sy, height / 2], pos=[dx, dy, height / 2],
                       rgba=[0.8, 0.8, 0.8, 0.3])

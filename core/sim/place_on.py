@@ -33,7 +33,7 @@ def translate(scene: Scene, dx: float, dy: float) -> Scene:
     ws = scene.workspace
     moved = Workspace((ws.x[0] + dx, ws.x[1] + dx), (ws.y[0] + dy, ws.y[1] + dy))
     corral = None if scene.corral is None else \
-        (scene.corral[0] + dx, scene.corral[1] + dy, scene.corral[2])
+        (scene.corral[0] + dx, scene.corral[1] + dy, *scene.corral[2:])
     return dataclasses.replace(scene, placements=placements, workspace=moved, corral=corral)
 
 

@@ -176,8 +176,23 @@ def complex_scene(k: int, region: Workspace | None = None, redraw: int = 0,
         above.append(moved or p)
         if moved is None:
             top = p.z_range()[1] + 0.01
+    corral = None
+    if redraw and _bounds(region) is not None:  # a small region: keep the heap on it
+        corral = _walls_around(floor, region)
     return Scene(f"complex-{k}:{layout}" if layout else f"complex-{k}", seed,
-                 tuple(floor + above), workspace=ws)
+                 tuple(floor + above), workspace=ws, corral=corral)
+
+
+def _walls_around(placed: list[Placement], region: Workspace) -> tuple[float, ...]:
+    """(x, y, half_x, half_y) [m] of temporary walls around ``placed``'s outlines and the
+    centres' ``region``, 1 cm clear of both: what tumbles off the heap while it settles stays
+    on the region (a redraw of a complex scene whose objects settled on the robot)."""
+    xy = np.vstack([p.polygon for p in placed]
+                   + [np.array([[region.x[0], region.y[0]], [region.x[1], region.y[1]]])])
+    lo, hi = xy.min(axis=0) - 0.01, xy.max(axis=0) + 0.01
+    c, half = 0.5 * (lo + hi), 0.5 * (hi - lo)
+    return (round(float(c[0]), 6), round(float(c[1]), 6), round(float(half[0]), 6),
+            round(float(half[1]), 6))
 
 
 PILE_CORRAL = 0.1

@@ -149,8 +149,9 @@ class Scene:
         table: the table, or None for objects on the foam floor.
         rig: the stereo rig.
         workspace: the region random objects were placed in.
-        corral: optional (x, y, half_size) [m] of temporary walls around the drop region:
-            the objects settle inside, the walls are removed and they settle again (a pile).
+        corral: optional (x, y, half_size) or (x, y, half_x, half_y) [m] of temporary walls
+            around the drop region: the objects settle inside, the walls are removed and they
+            settle again (a pile; a complex scene redrawn in a small region).
         look: how surfaces are rendered (:data:`ega.sim.textures.LOOKS`): ``textured`` (grain
             on objects, table and floor) or ``flat`` (colours only).
     """
@@ -161,7 +162,7 @@ class Scene:
     table: TableConfig | None = None
     rig: RigConfig = field(default_factory=RigConfig)
     workspace: Workspace = field(default_factory=Workspace)
-    corral: tuple[float, float, float] | None = None
+    corral: tuple[float, ...] | None = None
     look: str = "textured"
 
     @property

@@ -39,3 +39,22 @@ def test_piles_start_below_the_waiting_hand():
     for k in range(6):
         assert max(p.z_range()[1] for p in pile(k).placements) <= PILE_MAX_HEIGHT + 0.15
         assert max(p.position[2] for p in pile(k).placements) <= PILE_MAX_HEIGHT
+
+
+@pytest.mark.filterwarnings("ignore::RuntimeWarning")
+def test_a_complex_heap_on_a_small_region_settles_off_the_robot():
+    # ARMAR-III's region is 0.18 × 0.30 m: complex-5's 12 objects heap up and, drawn freely,
+    # tumbled onto the torso in 5 of 6 draws (the round failed). Redraws settle inside walls
+    # around the heap; the world that comes back has every object and none on the robot.
+    from ega.sim.presets import complex_scene
+
+    armar = get_plugin_manager().embodiments.get("armar3").factory()
+    region = placement_region(armar, armar.simulation())
+    walled = complex_scene(5, region, redraw=1, layout=47014)
+    assert walled.corral is not None and len(walled.corral) == 4
+    x, y, hx, hy = walled.corral
+    assert x - hx <= region.x[0] and region.x[1] <= x + hx
+    assert complex_scene(5, region, redraw=0, layout=47014).corral is None
+    world, _ = robot_world(armar, "complex-5:47014")
+    assert len(world.objects) == 12
+    assert objects_on_robot(world) == []

@@ -231,3 +231,17 @@ def test_boolean_options() -> None:
     assert StereoBackend().with_options({"dense.pad_left": "true"}).params.dense.pad_left is True
     with pytest.raises(InputError, match="dense.enabled: expected bool, got 'maybe'"):
         StereoBackend().with_options({"dense.enabled": "maybe"})
+
+
+def test_the_nearer_surface_wins_at_depth_edges() -> None:
+    from ega.vision_backends.stereo.dense import nearest_within
+
+    d = np.full((9, 9), 10.0, np.float32)  # the floor
+    d[3:6, 3:6] = 20.0  # an object, nearer
+    d[0, 0] = np.nan  # not measured
+    out = nearest_within(d, 1)
+    assert np.all(out[2:7, 2:7][1:-1, 1:-1] == 20.0)  # the object's own pixels
+    assert out[2, 4] == 20.0 and out[4, 6] == 20.0  # a pixel around it takes its depth
+    assert out[0, 4] == 10.0 and out[8, 8] == 10.0  # farther away the floor stays
+    assert np.isnan(out[0, 0])  # what was not measured is not made up
+    assert nearest_within(d, 0) is d

@@ -235,6 +235,18 @@ def supported_disparity(disparity: F32, textured: NDArray[np.bool_], p: DensePar
     return out
 
 
+def nearest_within(disparity: F32, radius: int) -> F32:
+    """``disparity`` with every measured pixel raised to the largest (nearest) measured
+    disparity within ``radius`` [px] (NaN: not measured, stays so); ``radius`` 0: as is."""
+    r = int(radius)
+    if r <= 0 or not disparity.size:
+        return disparity
+    kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * r + 1, 2 * r + 1))
+    near = cv2.dilate(np.nan_to_num(disparity, nan=0.0), kernel)
+    return np.where(np.isfinite(disparity), np.maximum(disparity, near),
+                    disparity).astype(np.float32)
+
+
 def dense_depth(left: NDArray[np.uint8], right: NDArray[np.uint8], rect: Rectification,
                 p: DenseParams) -> DenseDepth:
     """Dense depth of the *rectified* pair ``left``, ``right`` (RGB uint8, same size as
@@ -265,7 +277,7 @@ def dense_depth(left: NDArray[np.uint8], right: NDArray[np.uint8], rect: Rectifi
                           camera, scale, (d_min, n_disp))
     disparity = sgbm_disparity(small_l, small_r, d_min, n_disp, p)
     textured = textured_pixels(small_l, p.min_texture)
-    kept = supported_disparity(disparity, textured, p)
+    kept = nearest_within(supported_disparity(disparity, textured, p), p.foreground_radius)
     with np.errstate(divide="ignore", invalid="ignore"):
         z = (focal * baseline / (scale * kept)).astype(np.float32)
     depth = to_full_grid(z, scale, (height, width), np.nan)

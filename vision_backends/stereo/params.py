@@ -289,6 +289,13 @@ class DenseParams:
     scale]. 0: only at textured pixels — each px more widens the band of an object's depth
     on the floor around its silhouette (2: 18 % instead of 12 % of the measured pixels > 2 cm
     off; default scene, rx60 rig)."""
+    foreground_radius: int = 0
+    """At depth edges the planning world takes the nearer surface: each pixel gets the largest
+    (nearest) kept disparity within this radius [px at the matching scale], and measured
+    pixels that far around an object take its depth. Matching blurs an object's silhouette
+    into the background behind it (its border pixels got the floor's depth and the ray marked
+    the object's side free: the jaws of an EGA 1 beside a lying cup came down on it); this
+    errs towards "not free" by about the blur. 0: SGBM's depths as kept."""
     span_max: int = 40
     """Depth is kept, too, between two textured pixels with a depth on the same row that are
     each at most this far away [px at the matching scale] and whose disparities agree within
