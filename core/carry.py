@@ -97,20 +97,18 @@ class CarryScene:
               ) -> CollisionWorld:
         """The collision world with the hand at ``aperture`` [m] holding the object, for a
         carry from configuration ``start`` of an object grasped at configuration
-        ``grasped_at`` [rad]. Taken out of it: the cells inside the held object, and those the
-        robot and the object touch at the grasp and at ``start`` (it holds them, pushed them
-        aside, or already stands there: a plan must start free); robot pairs already touching
-        at ``start`` are ignored (the URDF's geometry is coarser than the simulated arm that
-        stands there)."""
+        ``grasped_at`` [rad]. Taken out of it: the cells inside the held object at the grasp,
+        and those the robot touches at the grasp and at ``start`` (it holds them, pushed them
+        aside, or already stands there); robot pairs already touching at ``start`` are ignored
+        (the URDF's geometry is coarser than the simulated arm that stands there). What the
+        held object touches at ``start`` stays: a carry that would start inside a neighbour
+        has no plan (taking those cells out too, the plans of ARMAR-III's seed-47 complex
+        rounds dragged the object sideways through them: 15 of 64 collided)."""
         kin = self.kinematics_at(aperture)
         q0 = np.asarray(start, float)
         T_inv = np.linalg.inv(self.grasp)
         held = self.outline @ T_inv[:3, :3].T + T_inv[:3, 3] if len(self.outline) else None
-        cells = without_held(self.cells, self.outline)
-        if held is not None:  # and what it touches where it hangs now
-            T0 = kin.fk(q0)
-            cells = without_held(cells, held @ T0[:3, :3].T + T0[:3, 3])
-        cells = off_robot(kin, cells, q0, self.cube)
+        cells = off_robot(kin, without_held(self.cells, self.outline), q0, self.cube)
         world = CollisionWorld(kin, self.surfaces, cells, self.cube,
                                np.asarray(grasped_at, float), held=held)
         world.ignore_self_contacts(q0)

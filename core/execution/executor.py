@@ -317,15 +317,20 @@ class GraspExecutor:
         if r.embodiment.capabilities.symmetric and \
                 float(here[:3, 0] @ goal[:3, 0]) < 0:  # X and −X are the same grasp
             goal[:3, :2] *= -1.0
-        legs = self._over_the_top(r.q, here, goal, crossing)
+        rises = self._rises(r.q, here, goal, crossing)
+        legs = self._over_the_top(r.q, goal, rises)
         if scene is not None:
-            world = scene.world(round(r.aperture() / CARRY_APERTURE_STEP) * CARRY_APERTURE_STEP,
-                                grasped_at=self._q_grasp, start=r.q)
+            aperture = round(r.aperture() / CARRY_APERTURE_STEP) * CARRY_APERTURE_STEP
+            world = scene.world(aperture, grasped_at=self._q_grasp, start=r.q)
             if legs is None or not path_free(world, legs[0]):
-                planned = self._planned_carry(world, r.q, goal)
+                # from the top of the highest straight rise: clear of what it stood among
+                rise = max(rises, key=lambda p: float(self.kin.fk(p[-1])[2, 3]))
+                top = scene.world(aperture, grasped_at=self._q_grasp, start=rise[-1])
+                planned = self._planned_carry(top, rise[-1], goal) \
+                    if path_free(top, rise) else None
                 if planned is not None:
                     self._note(res, "carried along a path planned around the seen scene")
-                    self._move("carry", planned, res, monitor="held")
+                    self._move("carry", np.vstack([rise, planned[1:]]), res, monitor="held")
                     return
                 self._note(res, "no carry found clear of the seen scene")
         if legs is not None:
@@ -351,37 +356,44 @@ class GraspExecutor:
         self._notes.append(text)
         res.reason += ("; " if res.reason else "") + text
 
-    def _over_the_top(self, q: NDArray[np.float64], here: NDArray[np.float64],
-                      goal: NDArray[np.float64], crossing: float | None = None
+    def _rises(self, q: NDArray[np.float64], here: NDArray[np.float64],
+               goal: NDArray[np.float64], crossing: float | None) -> list[NDArray[np.float64]]:
+        """Joint waypoints of straight rises from ``q`` (TCP ``here``) towards the wanted
+        crossing height (``carry_rise`` above the drop pose ``goal``, and ``crossing``), as far
+        as the arm gets, with the grasp's orientation turned about the vertical by each of
+        :data:`RISE_TURNS`, then the drop's, until one gets there."""
+        wanted = max(float(here[2, 3]), float(goal[2, 3]) + self.config.carry_rise,
+                     -np.inf if crossing is None else crossing)
+        q0 = np.asarray(q, float)
+        rises = []
+        for turned in [*(_yawed(here, a) for a in RISE_TURNS), goal]:
+            rising = cartesian_path(self.kin, q0, _posed(here, turned, wanted),
+                                    self.config.motion, partial=True)
+            assert rising is not None
+            rises.append(rising)
+            if self.kin.fk(rising[-1])[2, 3] >= wanted - 1e-3:
+                break
+        return rises
+
+    def _over_the_top(self, q: NDArray[np.float64], goal: NDArray[np.float64],
+                      rises: list[NDArray[np.float64]]
                       ) -> tuple[NDArray[np.float64], NDArray[np.float64]] | None:
         """Joint waypoints up and across at the crossing height, then down to ``goal`` (the
         second array, a phase of its own: touching the heap in the drop zone there is setting
         down, not a collision); None if no crossing works.
 
-        The hand rises towards the wanted crossing (``carry_rise`` above the drop pose, and
-        ``crossing``) in a straight line as far as it gets, with the grasp's orientation turned
-        about the vertical by one of :data:`RISE_TURNS` (the held object hangs the same) or the
-        drop's. From the highest rise it crosses over and lowers in straight lines, turning to
-        the drop orientation or keeping its own (the drop zone does not care); or from
+        The hand rises along one of the ``rises`` (:meth:`_rises`; the held object hangs the
+        same whichever way the hand turns about the vertical). From the highest it crosses
+        over and lowers in straight lines, turning to the drop orientation or keeping its own
+        (the drop zone does not care); or from
         :data:`CROSSING_STEP` lower, and so on. (Legs in joint space, :meth:`_bent_rise`, where
         a straight line cannot go, crossed higher but lost more held objects on the way:
         ARMAR-III, complex-1…5 seed 41, 20 rounds, 64 of 132 successful grasps reached the drop
         zone against 88 of 152.)"""
-        rise = self.config.carry_rise
-        if rise <= 0:
+        if self.config.carry_rise <= 0:
             return None
-        z_here, z_goal = float(here[2, 3]), float(goal[2, 3])
-        wanted = max(z_here, z_goal + rise, -np.inf if crossing is None else crossing)
         q0 = np.asarray(q, float)
         motion = self.config.motion
-        rises = []
-        for turned in [*(_yawed(here, a) for a in RISE_TURNS), goal]:
-            rising = cartesian_path(self.kin, q0, _posed(here, turned, wanted), motion,
-                                    partial=True)
-            assert rising is not None
-            rises.append(rising)
-            if self.kin.fk(rising[-1])[2, 3] >= wanted - 1e-3:
-                break
         tops = [np.array([self.kin.fk(qk)[2, 3] for qk in r]) for r in rises]
         for k in np.argsort([-t[-1] for t in tops], kind="stable"):
             rising, heights = rises[k], tops[k]

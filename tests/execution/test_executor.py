@@ -46,7 +46,7 @@ def test_the_carry_crosses_above_the_drop_pose(rx60, world_with):
     start = top_grasp(world.objects[0], rx60.capabilities).tcp.copy()
     start[2, 3] += ex.config.lift_height  # where a lifted box is
     q0 = ex.kin.ik(start, seed=rx60.home).q
-    across, down = ex._over_the_top(q0, ex.kin.fk(q0), goal)
+    across, down = ex._over_the_top(q0, goal, ex._rises(q0, ex.kin.fk(q0), goal, None))
     path = np.vstack([across, down[1:]])
     np.testing.assert_allclose(down[0], across[-1])  # the lowering starts where it crossed
     z = np.array([ex.kin.fk(q)[2, 3] for q in path])
@@ -89,7 +89,7 @@ def test_the_carry_crosses_as_high_as_the_scene_needs_and_the_arm_can(rx60, worl
     q0 = ex.kin.ik(start, seed=rx60.home).q
     here = ex.kin.fk(q0)
     for wanted in (goal[2, 3] + 0.2, 5.0):  # reachable, and far above the arm's reach
-        legs = ex._over_the_top(q0, here, goal, wanted)
+        legs = ex._over_the_top(q0, goal, ex._rises(q0, here, goal, wanted))
         assert legs is not None
         z = np.array([ex.kin.fk(q)[2, 3] for q in legs[0]])
         np.testing.assert_allclose(ex.kin.fk(legs[1][-1])[:3, 3], goal[:3, 3], atol=1e-3)
