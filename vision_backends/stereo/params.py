@@ -295,7 +295,9 @@ class DenseParams:
     pixels that far around an object take its depth. Matching blurs an object's silhouette
     into the background behind it (its border pixels got the floor's depth and the ray marked
     the object's side free: the jaws of an EGA 1 beside a lying cup came down on it); this
-    errs towards "not free" by about the blur. 0: SGBM's depths as kept."""
+    errs towards "not free" by about the blur. 0 (default): SGBM's depths as kept. Measured on
+    20 pile rounds (seed 3, rx60): 2 px gave GSR 85 → 88 %, collisions 11 of 88 → 6 of 58
+    attempts, but DR 60 → 46 % (the grasps beside objects no longer fit)."""
     span_max: int = 40
     """Depth is kept, too, between two textured pixels with a depth on the same row that are
     each at most this far away [px at the matching scale] and whose disparities agree within
