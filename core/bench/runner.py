@@ -85,6 +85,7 @@ def wilson(successes: int, trials: int, z: float = 1.959964) -> tuple[float, flo
 def metrics(rounds: Sequence[dict[str, Any]]) -> dict[str, Any]:
     """Pooled numbers of some rounds.
 
+    ``rounds`` counts the rounds that ran (``errors`` those that failed, with no attempts);
     ``gsr`` = ground-truth successes (an object held after the lift) / attempts;
     ``gsr_sensed`` = sensed *successful* / attempts; ``dr`` = objects removed to the drop zone
     / objects placed; each with its 95 % Wilson interval (``*_ci``: pooled attempts or objects
@@ -99,7 +100,8 @@ def metrics(rounds: Sequence[dict[str, Any]]) -> dict[str, Any]:
     placed = sum(r["objects"] for r in rounds)
     removed = sum(r["removed"] for r in rounds)
     wall = sum(r["seconds"]["total"] for r in rounds)
-    return {"rounds": len(rounds), "attempts": attempts, "outcomes": outcomes,
+    failed = sum("error" in r for r in rounds)
+    return {"rounds": len(rounds) - failed, "attempts": attempts, "outcomes": outcomes,
             "lifted": lifted, "placed": placed, "removed": removed,
             "gsr": lifted / attempts if attempts else 0.0,
             "gsr_sensed": outcomes["successful"] / attempts if attempts else 0.0,
@@ -109,7 +111,7 @@ def metrics(rounds: Sequence[dict[str, Any]]) -> dict[str, Any]:
             "dr_ci": list(wilson(removed, placed)),
             "collision_rate": outcomes["collision"] / attempts if attempts else 0.0,
             "seconds": wall, "attempts_per_min": 60.0 * attempts / wall if wall else 0.0,
-            "errors": sum("error" in r for r in rounds), "coverage": coverage(rounds)}
+            "errors": failed, "coverage": coverage(rounds)}
 
 
 def run_bench(jobs: Sequence[Round], *, workers: int = 1, out: str | Path = "ega-bench",

@@ -114,7 +114,8 @@ def table(doc: dict[str, Any]) -> str:
                      + "".join(f"{m['outcomes'][o]:>13}" for o in OUTCOMES)
                      + f"{m['attempts_per_min']:>9.1f}")
         if m["errors"]:
-            lines.append(f"  {m['errors']} round(s) failed: see {doc['file']}")
+            lines.append(f"  {m['errors']} more round(s) failed, not counted above: see "
+                         f"{doc['file']}")
         left = coverage_lines(m.get("coverage", {}))
         if left and doc["protocol"] in ("pile", "packed", "complex"):
             lines.append("  left in the scene (ground truth), and how far their hypotheses got:")
@@ -187,7 +188,8 @@ def learning_table(doc: dict[str, Any]) -> str:
                      f"{m['lifted']:>7}{100 * m['gsr']:>6.0f}%{100 * m['dr']:>6.0f}%"
                      + "".join(f"{m['outcomes'][o]:>7}" for o in OUTCOMES))
         if m["errors"]:
-            lines.append(f"  {m['errors']} round(s) failed: see {doc['file']}")
+            lines.append(f"  {m['errors']} more round(s) failed, not counted above: see "
+                         f"{doc['file']}")
     for name, r in sec["held_out"]["rankers"].items():
         if "skipped" in r:
             lines.append(f"{name:<16}not run: no model (see above)")

@@ -102,3 +102,17 @@ def test_wilson_interval_matches_the_closed_form():
     assert abs(lo - 0.4902) < 1e-3 and abs(hi - 0.9433) < 1e-3
     assert wilson(0, 20)[0] == 0.0 and 0.15 < wilson(0, 20)[1] < 0.17
     assert wilson(0, 0) == (0.0, 1.0)
+
+
+def test_a_failed_round_is_counted_apart_not_as_a_round_that_ran():
+    from ega.bench.runner import metrics
+
+    ran = {"attempts": 4, "outcomes": {"successful": 3, "collision": 1}, "objects": 8,
+           "removed": 3, "truth": {"lifted": 3}, "seconds": {"total": 10.0}, "placed": [],
+           "left": {}}
+    failed = {"error": "InputError: complex-5:47000: scene: …", "attempts": 0,
+              "outcomes": {}, "objects": 0, "removed": 0, "truth": {"lifted": 0},
+              "seconds": {"total": 0.0}}
+    m = metrics([ran, failed, ran])
+    assert m["rounds"] == 2 and m["errors"] == 1
+    assert m["attempts"] == 8 and m["placed"] == 16 and m["dr"] == 6 / 16
