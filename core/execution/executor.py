@@ -12,6 +12,7 @@ is put back to the state at the start of the attempt) or an object knocked away 
 from __future__ import annotations
 
 import dataclasses
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -319,7 +320,9 @@ class GraspExecutor:
             goal[:3, :2] *= -1.0
         rises = self._rises(r.q, here, goal, crossing)
         legs = self._over_the_top(r.q, goal, rises)
+        planned = None
         if scene is not None:
+            t0 = time.perf_counter()
             aperture = round(r.aperture() / CARRY_APERTURE_STEP) * CARRY_APERTURE_STEP
             world = scene.world(aperture, grasped_at=self._q_grasp, start=r.q)
             if legs is None or not path_free(world, legs[0]):
@@ -329,10 +332,14 @@ class GraspExecutor:
                 planned = self._planned_carry(top, rise[-1], goal) \
                     if path_free(top, rise) else None
                 if planned is not None:
+                    planned = np.vstack([rise, planned[1:]])
                     self._note(res, "carried along a path planned around the seen scene")
-                    self._move("carry", np.vstack([rise, planned[1:]]), res, monitor="held")
-                    return
-                self._note(res, "no carry found clear of the seen scene")
+                else:
+                    self._note(res, "no carry found clear of the seen scene")
+            res.wall["carry_plan"] = time.perf_counter() - t0
+        if planned is not None:
+            self._move("carry", planned, res, monitor="held")
+            return
         if legs is not None:
             self._move("carry", legs[0], res, monitor="held")
             try:

@@ -104,7 +104,8 @@ class AttemptResult:
         apertures: aperture [m] at named moments: ``start``, ``preshape``, ``closed``,
             ``lifted``, ``held``, ``released``.
         ft_residual_max: largest force [N] and torque [N·m] residual per monitored phase.
-        timings: simulated seconds per phase (``wall`` holds wall-clock seconds per phase).
+        timings: simulated seconds per phase (``wall`` holds wall-clock seconds per phase,
+            and ``carry_plan``: building the carry's planning world and planning in it).
         reason: one line: why this label (or why aborted).
         phase: the phase the attempt ended in (where a collision or abort happened).
         speed_ratio: largest arm joint speed over its limit seen during the attempt (≤ 1).
