@@ -13,6 +13,7 @@ neither robot nor held object touches the world and the hand's Z_TCP stays withi
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
@@ -145,8 +146,7 @@ def plan_carry(world: CollisionWorld, start: ArrayLike, goals: Sequence[ArrayLik
     options = options or PlannerOptions(timeout=1.0)
     free_goals = [np.asarray(g, float) for g in goals if ok(np.asarray(g, float))]
     for g in free_goals:
-        share = PlannerOptions(**{**options.__dict__,
-                                  "timeout": options.timeout / len(free_goals)})
+        share = dataclasses.replace(options, timeout=options.timeout / len(free_goals))
         plan = plan_path(ok, q0, g, kin.lower, kin.upper, share)
         if plan.success:
             return plan.path

@@ -172,6 +172,7 @@ class GraspExecutor:
         self._truth: TruthTracker | None = None
         self._sense = 1
         self._q_grasp = np.asarray(robot.embodiment.home, float)
+        self._notes: list[str] = []
 
     # --- public ----------------------------------------------------------------------------
 
@@ -190,7 +191,7 @@ class GraspExecutor:
         state0 = get_state(w.model, w.data)
         truth = TruthTracker(self.robot)
         self._truth, self._sense = truth, int(sense)
-        self._notes: list[str] = []
+        self._notes = []
         self.runner.sampler = truth.sample
         self.monitor.payload_mass, self.monitor.payload_com = 0.0, np.zeros(3)
         self.monitor.reset_filter()
