@@ -101,7 +101,8 @@ class CarryScene:
         ``grasped_at`` [rad]. Taken out of it: the cells inside the held object at the grasp,
         and those the robot touches at the grasp and at ``start`` (it holds them, pushed them
         aside, or already stands there); robot pairs already touching at ``start`` are ignored
-        (the URDF's geometry is coarser than the simulated arm that stands there). What the
+        (the arm is there already: ARMAR-III's upper arm and forearm overlap at a strongly bent
+        elbow, in its URDF and MJCF alike, a contact before the F/T sensor). What the
         held object touches at ``start`` stays: a carry that would start inside a neighbour
         has no plan (taking those cells out too, the plans of ARMAR-III's seed-47 complex
         rounds dragged the object sideways through them: 15 of 64 collided)."""
