@@ -123,7 +123,7 @@ class CollisionWorld:
         self.geometry = geom
         self._env_ids = env_ids
         self._all = pin.GeometryData(geom)
-        self._ignore_touching(q_ref, env_ids, robot_ids)
+        self._ignore_touching(q_ref, environment=True)
         self._tool = pin.GeometryData(geom)
         tool = set(self.tool_ids)
         for k, pair in enumerate(geom.collisionPairs):
@@ -140,25 +140,21 @@ class CollisionWorld:
             if self._all.activeCollisionPairs[k] and self._tree_id in (p.first, p.second)
             and (p.first in tool or p.second in tool))
 
-    def _ignore_touching(self, q: NDArray, env_ids: list[int], robot_ids: list[int]) -> None:
-        pin.computeCollisions(self.kinematics.model, self.data, self.geometry, self._all, q,
-                              False)
+    def _ignore_touching(self, q: ArrayLike, environment: bool) -> None:
+        """Deactivate the pairs touching at ``q``: robot/environment pairs (``environment``),
+        else the robot's own."""
+        pin.computeCollisions(self.kinematics.model, self.data, self.geometry, self._all,
+                              np.asarray(q, float), False)
+        env = set(self._env_ids)
         for k, pair in enumerate(self.geometry.collisionPairs):
-            env_pair = pair.first in env_ids or pair.second in env_ids
-            if env_pair and self._all.collisionResults[k].isCollision():
+            env_pair = pair.first in env or pair.second in env
+            if env_pair == environment and self._all.collisionResults[k].isCollision():
                 self._all.deactivateCollisionPair(k)
 
     def ignore_self_contacts(self, q: ArrayLike) -> None:
         """Ignore from now on the robot's own pairs (arm links, held object) that touch at
         ``q``."""
-        pin.computeCollisions(self.kinematics.model, self.data, self.geometry, self._all,
-                              np.asarray(q, float), False)
-        env = set(self._env_ids)
-        for k, pair in enumerate(self.geometry.collisionPairs):
-            if pair.first in env or pair.second in env:
-                continue
-            if self._all.collisionResults[k].isCollision():
-                self._all.deactivateCollisionPair(k)
+        self._ignore_touching(q, environment=False)
 
     def in_collision(self, q: ArrayLike) -> bool:
         """True when the robot at ``q`` hits itself, a surface or a primitive cube."""
