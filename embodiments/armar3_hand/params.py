@@ -51,6 +51,10 @@ FOREARM_ROLL_OFFSET = 0.0075
 """Elbow -> forearm-roll frame (DH d = 7.5 mm, towards the shoulder) [m] [S]."""
 FOREARM_LENGTH = 0.240
 """Forearm-roll frame -> wrist (DH d = −240 mm) [m] [S]; elbow -> wrist = 232.5 mm."""
+UPPER_ARM_BOX_LENGTH = 0.18
+"""The upper arm's collision box, from 55 mm below the shoulder centre [m] [P]: it ends 75 mm
+above the elbow axis, so the forearm clears it over the whole flexion range (to 114.6°); at
+200 mm (ending 55 mm above) the two overlapped beyond 100° of flexion."""
 JOINT_LIMITS_DEG = (
     (-106.94, 80.0),
     (-13.85, 94.62),

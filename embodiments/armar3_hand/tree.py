@@ -177,7 +177,8 @@ def robot() -> Link:
                  M["elbow_link"], (_cyl(0.042, 0.08, (0.0, 0.0, 0.0), "y", "dark"),),
                  (underarm,))
     upper = Link("upperarm_link", _arm_joint(2, (0.0, 0.0, 0.0), (0.0, 0.0, -1.0)),
-                 M["upperarm_link"], (_box((0.083, 0.082, 0.20), (0.0, -0.01, -0.155)),),
+                 M["upperarm_link"], (_box((0.083, 0.082, P.UPPER_ARM_BOX_LENGTH),
+                                             (0.0, -0.01, -0.055 - P.UPPER_ARM_BOX_LENGTH / 2)),),
                  (elbow,))
     sh2 = Link("shoulder_2_link", _arm_joint(1, (0.0, 0.0, 0.0), (-1.0, 0.0, 0.0)),
                M["shoulder_2_link"], (Geom("sphere", (0.045,), (0.0, 0.0, 0.0), "z", "dark"),),

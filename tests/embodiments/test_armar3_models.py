@@ -150,3 +150,26 @@ def test_robot_attaches_into_a_world_spec_and_scene_loads(robot):
     assert tcp == pytest.approx(robot.kinematics.fk(np.zeros(7))[:3, 3] + [0.1, -0.2, 0.0])
     scene = mujoco.MjModel.from_xml_path(str(robot.mjcf_path.parent / "scene.xml"))
     mujoco.mj_resetDataKeyframe(scene, mujoco.MjData(scene), scene.key("home").id)
+
+
+def test_forearm_clears_the_upper_arm_over_the_whole_elbow_range(robot, model):
+    """A link pair the joint limits let through each other would make every strongly bent
+    configuration 'in self-collision' for the planner and a contact for MuJoCo."""
+    kin = robot.kinematics
+    geom = pin.buildGeomFromUrdf(kin.model, str(robot.urdf_path), pin.COLLISION)
+    ids = {o.name.rsplit("_", 1)[0]: i for i, o in enumerate(geom.geometryObjects)}
+    geom.addCollisionPair(pin.CollisionPair(ids["upperarm_link"], ids["underarm_link"]))
+    gdata, data = pin.GeometryData(geom), kin.model.createData()
+    mj = mujoco.MjData(model)
+    arm = [model.joint(n).qposadr[0] for n in robot.arm_joints]
+    upper, under = model.body("upperarm_link").id, model.body("underarm_link").id
+    rng = np.random.default_rng(5)
+    for elbow in np.linspace(kin.lower[3], kin.upper[3], 12):
+        for q in kin.random_configuration(rng, 5):
+            q[3] = elbow
+            assert not pin.computeCollisions(kin.model, data, geom, gdata, q, True), elbow
+            mj.qpos[arm] = q
+            mujoco.mj_forward(model, mj)
+            bodies = {frozenset((model.geom_bodyid[c.geom1], model.geom_bodyid[c.geom2]))
+                      for c in mj.contact[:mj.ncon]}
+            assert frozenset((upper, under)) not in bodies, elbow

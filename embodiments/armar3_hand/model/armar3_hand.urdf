@@ -60,12 +60,12 @@
   </joint>
   <link name="upperarm_link">
     <inertial>
-      <origin xyz="0 -0.01 -0.155" rpy="0 0 0"/>
+      <origin xyz="0 -0.01 -0.145" rpy="0 0 0"/>
       <mass value="1.557"/>
-      <inertia ixx="0.006062439" ixy="0" ixz="0" iyy="0.006083848" iyz="0" izz="0.001766287"/>
+      <inertia ixx="0.005076339" ixy="0" ixz="0" iyy="0.005097748" iyz="0" izz="0.001766287"/>
     </inertial>
-    <visual><origin xyz="0 -0.01 -0.155" rpy="0 0 0"/><geometry><box size="0.083 0.082 0.2"/></geometry><material name="arm"/></visual>
-    <collision><origin xyz="0 -0.01 -0.155" rpy="0 0 0"/><geometry><box size="0.083 0.082 0.2"/></geometry></collision>
+    <visual><origin xyz="0 -0.01 -0.145" rpy="0 0 0"/><geometry><box size="0.083 0.082 0.18"/></geometry><material name="arm"/></visual>
+    <collision><origin xyz="0 -0.01 -0.145" rpy="0 0 0"/><geometry><box size="0.083 0.082 0.18"/></geometry></collision>
   </link>
   <joint name="elbow" type="revolute">
     <parent link="upperarm_link"/>

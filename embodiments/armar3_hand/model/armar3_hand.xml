@@ -48,9 +48,9 @@
           <joint name="shoulder_2" axis="-1 0 0" range="-0.2417281 1.651431" armature="0.15" damping="3"/>
           <geom type="sphere" size="0.045" pos="0 0 0" material="armar3_dark"/>
           <body name="upperarm_link" pos="0 0 0" gravcomp="1">
-            <inertial pos="0 -0.01 -0.155" mass="1.557" fullinertia="0.006062439 0.006083848 0.001766287 0 0 0"/>
+            <inertial pos="0 -0.01 -0.145" mass="1.557" fullinertia="0.005076339 0.005097748 0.001766287 0 0 0"/>
             <joint name="upperarm" axis="0 0 -1" range="-1.886875 1.290496" armature="0.08" damping="1.5"/>
-            <geom type="box" size="0.0415 0.041 0.1" pos="0 -0.01 -0.155" material="armar3_arm"/>
+            <geom type="box" size="0.0415 0.041 0.09" pos="0 -0.01 -0.145" material="armar3_arm"/>
             <body name="elbow_link" pos="0 -0.02 -0.31" gravcomp="1">
               <inertial pos="0 0 0" mass="1.157" fullinertia="0.001127304 0.001020474 0.001127304 0 0 0"/>
               <joint name="elbow" axis="0 1 0" range="-1.999798 0.9599311" armature="0.08" damping="1.5"/>
