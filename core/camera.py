@@ -71,11 +71,14 @@ class StereoCalibration:
     """A stereo pair; ``left`` is the reference camera.
 
     ``R``, ``T`` follow ``cv2.stereoCalibrate``: a point x_l in the left camera frame is
-    x_r = R x_l + T in the right camera frame [m].
+    x_r = R x_l + T in the right camera frame [m]. ``depth_range`` (near, far) [m] along the
+    left optical axis, when known, is what the rig is set up to see (a stereo matcher searches
+    those depths); None: unknown, search everything.
     """
 
     left: CameraModel
     right: CameraModel
+    depth_range: tuple[float, float] | None = None
 
     @property
     def R(self) -> NDArray[np.float64]:

@@ -113,8 +113,9 @@ def _run_backend(backend: Any, capture: Any, debug: bool) -> tuple[Any, Any, dic
 @click.option("--right", "right_image", type=click.Path(dir_okay=False),
               help="Real right image, the same size as --left.")
 @click.option("--calib", type=click.Path(),
-              help="OpenCV stereo calibration: stereo.yml (from `ega calibrate`), or "
-                   "intrinsics.yml with extrinsics.yml beside it (OpenCV's stereo_calib).")
+              help="Stereo calibration: stereo.yml (from `ega calibrate`), "
+                   "intrinsics.yml with extrinsics.yml beside it (OpenCV's stereo_calib), "
+                   "or a Middlebury calib.txt.")
 @click.option("--backend", "backend_name", default="oracle", show_default=True,
               help="Vision backend (see `ega backends`; stereo for --left/--right).")
 @click.option("--out", required=True, type=click.Path(dir_okay=False),

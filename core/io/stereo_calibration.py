@@ -5,8 +5,10 @@ Two layouts are read with ``cv2.FileStorage`` (YAML or XML):
 - a single ``stereo.yml``: ``K1 D1 K2 D2 R T`` as ``cv2.stereoCalibrate`` gives them (T in
   metres), the image size as ``image_width`` / ``image_height`` (or ``image_size: [w, h]``),
   optionally ``T_world_left`` (4 × 4 pose of the left camera in the world, an ega extension;
-  without it the world frame is the left camera frame). Written by ``ega calibrate`` and by the
-  simulator's ``ega scene render``; rectification nodes (R1 R2 P1 P2 Q) are ignored.
+  without it the world frame is the left camera frame) and ``depth_range: [near, far]`` (the
+  depths [m] the rig is set up to see, an ega extension: the stereo backend's dense matcher
+  searches them, else every disparity). Written by ``ega calibrate`` and by the simulator's
+  ``ega scene render``; rectification nodes (R1 R2 P1 P2 Q) are ignored.
 - OpenCV's ``stereo_calib`` sample: ``intrinsics.yml`` (``M1 D1 M2 D2``) with
   ``extrinsics.yml`` (``R T R1 R2 P1 P2 Q``) beside it. These files hold no image size, so it
   comes from the images (``image_size``); T must be in metres (the sample's ``squareSize``).
@@ -192,6 +194,16 @@ def _pose(src: _Storage, name: str) -> F64:
     return T
 
 
+def _depth_range(src: _Storage, name: str = "depth_range") -> tuple[float, float] | None:
+    if not src.has(name):
+        return None
+    v = src.matrix(name, "[near, far] depths [m]").reshape(-1)
+    if not (v.size == 2 and np.isfinite(v[0]) and 0 < v[0] < v[1]):  # far may be .inf
+        raise InputError(src.path, name, f"expected [near, far] depths [m] with 0 < near < far, "
+                                         f"got {np.round(v, 6).tolist()}")
+    return float(v[0]), float(v[1])
+
+
 def _image_size(src: _Storage, given: tuple[int, int] | None) -> tuple[int, int]:
     if src.has("image_width") or src.has("image_height"):
         size = []
@@ -224,27 +236,33 @@ def _check_side(src: _Storage, name: str, side: float) -> None:
 
 
 def _build(K1: F64, D1: F64, K2: F64, D2: F64, R: F64, T: F64, size: tuple[int, int],
-           T_world_left: F64) -> StereoCalibration:
+           T_world_left: F64, depth_range: tuple[float, float] | None = None
+           ) -> StereoCalibration:
     T_rl = np.eye(4)
     T_rl[:3, :3], T_rl[:3, 3] = R, T
     T_world_right = T_world_left @ np.linalg.inv(T_rl)
     w, h = size
     return StereoCalibration(CameraModel(K1, w, h, T_world_left, D1),
-                             CameraModel(K2, w, h, T_world_right, D2))
+                             CameraModel(K2, w, h, T_world_right, D2), depth_range)
 
 
 def read_stereo_calibration(path: str | Path, image_size: tuple[int, int] | None = None,
                             extrinsics: str | Path | None = None) -> StereoCalibration:
-    """Read ``stereo.yml`` or the ``intrinsics.yml`` + ``extrinsics.yml`` pair.
+    """Read ``stereo.yml``, the ``intrinsics.yml`` + ``extrinsics.yml`` pair or a Middlebury
+    ``calib.txt`` (:mod:`ega.io.middlebury`).
 
     ``path`` is a stereo.yml, an intrinsics.yml (the extrinsics file is ``extrinsics`` or
-    ``extrinsics.yml`` in the same folder) or a folder holding either layout. ``image_size``
-    (width, height) [px] is used when the file has none.
+    ``extrinsics.yml`` in the same folder), a calib.txt or a folder holding one of them.
+    ``image_size`` (width, height) [px] is used when the file has none.
     """
+    from ega.io.middlebury import is_middlebury_calib, read_middlebury_calib
+
     path = Path(path)
     if path.is_dir():
-        stereo = path / "stereo.yml"
-        path = stereo if stereo.is_file() else path / "intrinsics.yml"
+        found = [path / n for n in ("stereo.yml", "calib.txt") if (path / n).is_file()]
+        path = found[0] if found else path / "intrinsics.yml"
+    if path.is_file() and is_middlebury_calib(path):
+        return read_middlebury_calib(path)
     src = _Storage(path)
     try:
         if src.has("M1") and not src.has("K1"):
@@ -265,15 +283,16 @@ def read_stereo_calibration(path: str | Path, image_size: tuple[int, int] | None
             R, T = _rotation(src, "R"), _translation(src, "T")
             size = _image_size(src, image_size)
             T_wl = _pose(src, "T_world_left") if src.has("T_world_left") else np.eye(4)
+        depth_range = _depth_range(src)
     finally:
         src.close()
-    return _build(K1, D1, K2, D2, R, T, size, T_wl)
+    return _build(K1, D1, K2, D2, R, T, size, T_wl, depth_range)
 
 
 def write_stereo_calibration(path: str | Path, calib: StereoCalibration,
                              world_frame: bool = False) -> None:
-    """Write ``stereo.yml``: image size, ``K1 D1 K2 D2 R T`` (T in metres) and, with
-    ``world_frame``, ``T_world_left``."""
+    """Write ``stereo.yml``: image size, ``K1 D1 K2 D2 R T`` (T in metres), ``depth_range``
+    when the calibration has one and, with ``world_frame``, ``T_world_left``."""
     import cv2
 
     left, right = calib.left, calib.right
@@ -286,6 +305,8 @@ def write_stereo_calibration(path: str | Path, calib: StereoCalibration,
                  ("T", calib.T.reshape(3, 1))]
         if world_frame:
             nodes.append(("T_world_left", left.T_world_camera))
+        if calib.depth_range is not None:
+            nodes.append(("depth_range", np.reshape(calib.depth_range, (1, 2))))
         for name, value in nodes:
             fs.write(name, np.asarray(value, dtype=np.float64))
     finally:

@@ -34,5 +34,7 @@ def write_stereo_yml(path: str | Path, calib: StereoCalibration) -> None:
                             ("R", R), ("T", T), ("R1", R1), ("R2", R2), ("P1", P1),
                             ("P2", P2), ("Q", Q), ("T_world_left", left.T_world_camera)):
             fs.write(name, np.asarray(value, dtype=np.float64))
+        if calib.depth_range is not None:
+            fs.write("depth_range", np.reshape(np.asarray(calib.depth_range, float), (1, 2)))
     finally:
         fs.release()

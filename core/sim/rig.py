@@ -56,6 +56,8 @@ class RigConfig:
         focal: focal length [px] (square pixels; principal point at the image centre).
         baseline: distance between the optical centres [m]; the right camera sits at +x of the
             left one (OpenCV T = (−baseline, 0, 0)).
+        depth_range: (near, far) depths the rig is set up to see [m], given with its
+            calibration: a table 0.5–1.6 m away, with what lies around and behind it.
     """
 
     position: tuple[float, float, float] = (1.15, 0.0, 0.75)
@@ -65,6 +67,7 @@ class RigConfig:
     height: int = 480
     focal: float = 540.0
     baseline: float = 0.12
+    depth_range: tuple[float, float] = (0.4, 2.0)
 
     @property
     def fovy(self) -> float:
@@ -103,7 +106,8 @@ class RigConfig:
         T_l, T_r = self.camera_poses()
         K = self.K
         return StereoCalibration(CameraModel(K, self.width, self.height, T_l),
-                                 CameraModel(K.copy(), self.width, self.height, T_r))
+                                 CameraModel(K.copy(), self.width, self.height, T_r),
+                                 depth_range=self.depth_range)
 
     def add_to(self, spec: mujoco.MjSpec) -> None:
         """Add the two cameras to the world body of ``spec`` and size the offscreen buffer."""

@@ -3,6 +3,7 @@ image pairs: good files round-trip, every bad case is one InputError naming file
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import cv2
@@ -46,6 +47,10 @@ def test_stereo_yml_round_trip(tmp_path: Path) -> None:
     back = read_stereo_calibration(tmp_path / "b.yml")
     assert np.allclose(back.left.T_world_camera, np.eye(4))  # world = left camera
     assert np.allclose(back.R, calib.R) and np.allclose(back.T, calib.T)
+    assert back.depth_range is None  # a plain OpenCV calibration: the depths are unknown
+    ranged = dataclasses.replace(calib, depth_range=(0.4, 2.0))
+    write_stereo_calibration(tmp_path / "c.yml", ranged)
+    assert read_stereo_calibration(tmp_path / "c.yml").depth_range == (0.4, 2.0)
 
 
 def test_reads_the_simulators_stereo_yml(tmp_path: Path) -> None:
@@ -57,6 +62,9 @@ def test_reads_the_simulators_stereo_yml(tmp_path: Path) -> None:
     back = read_stereo_calibration(tmp_path)  # a folder holding stereo.yml
     assert np.allclose(back.left.T_world_camera, T)
     assert back.baseline == pytest.approx(0.12)
+    simulated = pytest.importorskip("ega.sim.rig").RigConfig().calibration()
+    calib_file.write_stereo_yml(tmp_path / "sim.yml", simulated)
+    assert read_stereo_calibration(tmp_path / "sim.yml").depth_range == simulated.depth_range
 
 
 def test_opencv_sample_layout(tmp_path: Path) -> None:
@@ -95,6 +103,11 @@ BAD_CASES = {
     "image size": (lambda n: n.update(image_width=-5), "image_width: expected a positive"),
     "world pose": (lambda n: n.update(T_world_left=np.ones((4, 4))),
                    "T_world_left: expected a 4x4 rigid pose"),
+    "depth range reversed": (lambda n: n.update(depth_range=np.array([[2.0, 0.4]])),
+                             "depth_range: expected [near, far] depths [m] with 0 < near < far, "
+                             "got [2.0, 0.4]"),
+    "depth range size": (lambda n: n.update(depth_range=np.array([[0.4, 1.0, 2.0]])),
+                         "depth_range: expected [near, far] depths [m]"),
     # #14: a matrix given as a string was a cv2 traceback; a 1e-9 px focal length and a 1e10
     # distortion coefficient were accepted and gave 0 primitives with exit 0
     "matrix as string": (lambda n: n.update(K1="a string"),
@@ -174,3 +187,48 @@ def test_perceive_cli_on_real_images(image_pair, tmp_path: Path) -> None:
     assert res.exit_code == 2 and "none.yml: file: not found" in res.output
     res = runner.invoke(cli, ["perceive", "--left", str(left), "--out", str(out)])
     assert res.exit_code == 2 and "missing --right, --calib" in res.output
+
+
+MIDDLEBURY = """cam0=[1000 0 300.5; 0 1000 240; 0 0 1]
+cam1=[1000 0 330.5; 0 1000 240; 0 0 1]
+doffs=30
+baseline=160.5
+width=640
+height=480
+ndisp=90
+vmin=10
+"""
+
+
+def test_middlebury_calib_txt(tmp_path: Path) -> None:
+    (tmp_path / "calib.txt").write_text(MIDDLEBURY)
+    calib = read_stereo_calibration(tmp_path)  # a folder holding calib.txt
+    assert calib.baseline == pytest.approx(0.1605) and calib.left.width == 640
+    assert np.allclose(calib.R, np.eye(3)) and np.allclose(calib.T, [-0.1605, 0, 0])
+    X = np.array([[0.1, -0.05, 2.0]])  # a point 2 m away: d = f·B/z − doffs
+    d = calib.left.project(X)[0, 0] - calib.right.project(X)[0, 0]
+    assert d == pytest.approx(1000 * 0.1605 / 2.0 - 30)
+    assert calib.depth_range == pytest.approx((160.5 / 120, 160.5 / 30))
+
+
+MIDDLEBURY_BAD = {
+    "no baseline": (lambda t: t.replace("baseline=160.5\n", ""), "baseline: missing"),
+    "matrix": (lambda t: t.replace("cam1=[1000 0 330.5;", "cam1=[1000 0;"),
+               "cam1: expected a 3x3 camera matrix"),
+    "not rectified": (lambda t: t.replace("0 1000 240; 0 0 1]\ndoffs", "0 1000 250; 0 0 1]\ndoffs"),
+                      "cam1: expected a rectified pair"),
+    "negative": (lambda t: t.replace("baseline=160.5", "baseline=-1"),
+                 "baseline: expected a positive number, got '-1'"),
+    "not key=value": (lambda t: t + "garbage\n", "line 9: expected key=value"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(MIDDLEBURY_BAD))
+def test_bad_middlebury_calib_is_one_input_error(tmp_path: Path, case: str) -> None:
+    edit, message = MIDDLEBURY_BAD[case]
+    path = tmp_path / "calib.txt"
+    path.write_text(edit(MIDDLEBURY))
+    with pytest.raises(InputError) as info:
+        read_stereo_calibration(path)
+    text = str(info.value)
+    assert text.startswith(str(path)) and message in text and "\n" not in text

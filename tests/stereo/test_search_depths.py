@@ -8,6 +8,7 @@ import math
 import numpy as np
 import pytest
 
+from ega.vision_backends.stereo.dense import disparity_range, full_depth_range
 from ega.vision_backends.stereo.params import StereoParams, parse_options
 from ega.vision_backends.stereo.pipeline import search_depths, with_search_depths
 from ega.vision_backends.stereo.rectify import make_rectification
@@ -38,9 +39,26 @@ def test_the_workspace_sets_the_depths_it_spans_in_view(rect):
 
 def test_open_ranges_are_resolved_and_explicit_ones_kept(rect):
     box = np.array([[-0.1, -0.1, 0.8], [0.1, 0.1, 1.1]])
-    p = with_search_depths(StereoParams(), rect, box, W)
+    p = with_search_depths(StereoParams(), rect, box, W, rig_depths=(0.4, 2.0))
     assert p.match.z_range == pytest.approx((0.75, 1.15))
-    assert p.dense.z_range == (0.4, 2.0)  # fixed by default (docs/stereo.md)
-    q = parse_options(StereoParams(), {"match.z_range": "0.3,2", "dense.z_range": "none"})
-    q = with_search_depths(q, rect, box, W)
-    assert q.match.z_range == (0.3, 2.0) and q.dense.z_range == (0.3, 2.0)
+    assert p.dense.z_range == (0.4, 2.0)  # the rig's depths, not the workspace's (docs/stereo.md)
+    wide = with_search_depths(StereoParams(), rect, box, W, rig_depths=(0.9, 2.0))
+    assert wide.match.z_range == pytest.approx((0.9, 1.15))  # the workspace within the rig's
+    apart = with_search_depths(StereoParams(), rect, box, W, rig_depths=(2.0, 3.0))
+    assert apart.match.z_range == pytest.approx((0.75, 1.15))  # disjoint: the workspace's
+    alone = with_search_depths(StereoParams(), rect, None, W, rig_depths=(0.5, 3.0))
+    assert alone.match.z_range == (0.5, 3.0) and alone.dense.z_range == (0.5, 3.0)
+    q = parse_options(StereoParams(), {"match.z_range": "0.3,2", "dense.z_range": "0.5,3"})
+    q = with_search_depths(q, rect, box, W, rig_depths=(0.4, 2.0))
+    assert q.match.z_range == (0.3, 2.0) and q.dense.z_range == (0.5, 3.0)
+
+
+def test_a_pair_that_says_nothing_of_its_depths_is_searched_over_the_full_range(rect):
+    """A pair given as images with a plain OpenCV calibration (``ega perceive --left/--right``):
+    the dense matcher must not search only a table's depths, or every disparity of a scene
+    farther away is wrong (a real pair 2–5 m away gave 743 primitives instead of 1,426)."""
+    p = with_search_depths(StereoParams(), rect, None, W)
+    full = full_depth_range(rect.focal, rect.baseline, W)
+    assert p.match.z_range == full and p.dense.z_range == full
+    d_min, n = disparity_range(rect.focal, rect.baseline, p.dense.z_range)
+    assert d_min == 0 and d_min + n >= W / 2

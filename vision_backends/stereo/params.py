@@ -232,14 +232,15 @@ class DenseParams:
     enabled: bool = True
     """Compute the dense depth and attach it as the primitives' ``surface``
     (``source="disparity"``); False skips the stage (``surface`` is None)."""
-    z_range: tuple[float, float] | None = (0.4, 2.0)
+    z_range: tuple[float, float] | None = None
     """Depth range searched [m]: disparities f·B/z_max … f·B/z_min (the number rounded up to a
-    multiple of 16); None: the matcher's (``match.z_range``, as resolved from the workspace or
-    the full range). Fixed by default, not the workspace's: SGBM must span what lies behind the
-    workspace too, or it matches it wrongly inside the range (ended at the workspace, 3.4–6.2 %
-    of the measured pixels of three scenes were > 2 cm off instead of 0.6–1.0 %), and every
-    disparity more costs a column at the image's left edge (``pad_left``). The simulated rigs
-    see 0.5–1.6 m."""
+    multiple of 16). None: the depths the rig is set up to see (the calibration's
+    ``depth_range``: 0.4–2.0 m for the simulated rigs, which see a table 0.5–1.6 m away), else
+    the full range (0 … half the image width in disparity; a pair from a file without
+    ``depth_range``). Not the workspace's: SGBM must span what lies behind the workspace too,
+    or it matches it wrongly inside the range (ended at the workspace, 3.4–6.2 % of the
+    measured pixels of three scenes were > 2 cm off instead of 0.6–1.0 %), and every disparity
+    more costs a column at the image's left edge (``pad_left``)."""
     max_width: int = 640
     """Matching width [px]: both images are box-averaged by the smallest integer factor that
     makes them at most this wide (1024 × 768 → 2, 640 × 480 → 1) and the depth is repeated

@@ -127,12 +127,23 @@ def search_depths(rect: Rectification, workspace: NDArray | None, width: int,
 
 
 def with_search_depths(p: StereoParams, rect: Rectification, workspace: NDArray | None,
-                       width: int) -> StereoParams:
-    """``p`` with the depth ranges it leaves open (None) resolved (:func:`search_depths`): the
-    matcher's from the workspace or the full range, the dense matcher's as the matcher's."""
-    z_match = p.match.z_range or search_depths(rect, workspace, width, p.match.workspace_margin)
+                       width: int, rig_depths: tuple[float, float] | None = None
+                       ) -> StereoParams:
+    """``p`` with the depth ranges it leaves open (None) resolved. The edge matcher's: the
+    workspace's depths (:func:`search_depths`) within those the rig is set up to see
+    (``rig_depths``, the calibration's ``depth_range``), either alone where only one is known,
+    else the full range. The dense matcher's: the rig's, else the full range (not the
+    workspace's: what lies behind it must be matched too)."""
+    full = full_depth_range(rect.focal, rect.baseline, width)
+    z_match = p.match.z_range
+    if z_match is None:
+        z_match = search_depths(rect, workspace, width, p.match.workspace_margin)
+        if rig_depths is not None:
+            both = (max(z_match[0], rig_depths[0]), min(z_match[1], rig_depths[1]))
+            z_match = both if both[0] < both[1] else z_match
+    z_dense = p.dense.z_range or rig_depths or full
     return replace(p, match=replace(p.match, z_range=z_match),
-                   dense=replace(p.dense, z_range=p.dense.z_range or z_match))
+                   dense=replace(p.dense, z_range=z_dense))
 
 
 def largest_sigma(cov: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -203,7 +214,8 @@ class StereoBackend:
         with timer.stage("rectify"):
             rect = make_rectification(capture.calibration)
             left, right = rect.apply(left, right)
-        p = with_search_depths(p, rect, capture.workspace, left.shape[1])
+        p = with_search_depths(p, rect, capture.workspace, left.shape[1],
+                               capture.calibration.depth_range)
         # the dense matcher and the two images' filter → idim → primitives chains are
         # independent: run them side by side (OpenCV and numpy's large array operations
         # release the GIL), or one after the other where the process has a single CPU. Each

@@ -1,0 +1,86 @@
+"""A real rectified pair with true disparity: Middlebury 2014 "Motorcycle" at a quarter of its
+size, as scikit-image ships it (inside its wheel; nothing is downloaded), read through its own
+Middlebury ``calib.txt`` layout and perceived with the stereo backend's defaults (issue #13)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from ega.cli import cli
+from ega.io.stereo_calibration import read_stereo_calibration, write_stereo_calibration
+
+skimage_data = pytest.importorskip("skimage.data")
+
+# scikit-image's docstring of stereo_motorcycle (the full-size calib.txt divided by 4);
+# ndisp 270 / 4 rounded up
+CALIB = """cam0=[994.978 0 311.193; 0 994.978 254.877; 0 0 1]
+cam1=[994.978 0 342.279; 0 994.978 254.877; 0 0 1]
+doffs=31.086
+baseline=193.001
+width=741
+height=500
+ndisp=68
+isint=0
+"""
+
+
+@pytest.fixture(scope="module")
+def pair(tmp_path_factory) -> Path:
+    d = tmp_path_factory.mktemp("motorcycle")
+    left, right, disparity = skimage_data.stereo_motorcycle()
+    cv2.imwrite(str(d / "left.png"), cv2.cvtColor(left, cv2.COLOR_RGB2BGR))
+    cv2.imwrite(str(d / "right.png"), cv2.cvtColor(right, cv2.COLOR_RGB2BGR))
+    np.save(d / "disp.npy", disparity.astype(np.float32))
+    (d / "calib.txt").write_text(CALIB)
+    return d
+
+
+def _perceive(pair: Path, calib: Path) -> dict:
+    res = CliRunner().invoke(cli, [
+        "perceive", "--left", str(pair / "left.png"), "--right", str(pair / "right.png"),
+        "--calib", str(calib), "--truth-disparity", str(pair / "disp.npy"),
+        "--out", str(pair / "p.json"), "--json"])
+    assert res.exit_code == 0, res.output
+    return json.loads(res.output)
+
+
+def test_the_middlebury_calibration_is_read_with_its_depth_range(pair):
+    calib = read_stereo_calibration(pair / "calib.txt")
+    assert calib.baseline == pytest.approx(0.193001)
+    assert (calib.left.width, calib.left.height) == (741, 500)
+    assert calib.right.K[0, 2] - calib.left.K[0, 2] == pytest.approx(31.086)  # doffs
+    near, far = calib.depth_range
+    fB = 994.978 * 0.193001
+    assert near == pytest.approx(fB / (68 + 31.086)) and far == pytest.approx(fB / 31.086)
+    truth = np.load(pair / "disp.npy")
+    z = fB / (truth[np.isfinite(truth)] + 31.086)  # every true depth lies in the range
+    assert near <= z.min() and z.max() <= far
+
+
+def test_dense_and_accurate_primitives_on_the_real_pair(pair):
+    """Floors a little under what the backend gives today (1,812 primitives, 84 % within
+    1 px, median 0.30 px; docs/stereo.md), beside OpenCV's SGBM at Canny edges."""
+    out = _perceive(pair, pair / "calib.txt")
+    ours, sgbm = out["truth"]["primitives"], out["truth"]["sgbm_canny"]
+    assert out["primitives"] >= 1000
+    assert ours["count"] >= 0.75 * out["primitives"]  # the truth has holes (occlusions)
+    assert ours["within"] >= 0.80 and ours["median"] <= 0.35
+    assert ours["within_3x3"] >= 0.85
+    assert sgbm["within"] >= 0.85  # the reference itself works on this pair
+
+
+def test_a_calibration_without_depths_searches_the_full_range(pair):
+    """The same pair through a plain OpenCV stereo.yml (no ``depth_range``): the dense match
+    searches every disparity instead of a table's 0.4–2 m, where this scene (2–5 m) has none."""
+    calib = read_stereo_calibration(pair / "calib.txt")
+    plain = pair / "stereo.yml"
+    write_stereo_calibration(plain, type(calib)(calib.left, calib.right))
+    assert read_stereo_calibration(plain).depth_range is None
+    out = _perceive(pair, plain)
+    assert out["primitives"] >= 1000 and out["truth"]["primitives"]["within"] >= 0.80
