@@ -108,8 +108,8 @@ def read_middlebury_calib(path: str | Path) -> StereoCalibration:
         ndisp = _number(path, "ndisp", e["ndisp"])
         doffs = K1[0, 2] - K0[0, 2]
         fB = K0[0, 0] * baseline
-        depth_range = (fB / (ndisp + max(doffs, 0.0)),
-                       fB / doffs if doffs > 0 else math.inf)
+        depth_range = (float(fB / (ndisp + max(doffs, 0.0))),
+                       float(fB / doffs) if doffs > 0 else math.inf)
     T_right = np.eye(4)
     T_right[0, 3] = baseline  # the right camera at +x of the left: OpenCV T = (−B, 0, 0)
     return StereoCalibration(CameraModel(K0, int(w), int(h), np.eye(4), np.zeros(5)),

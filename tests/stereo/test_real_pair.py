@@ -1,13 +1,14 @@
 """A real rectified pair with true disparity: Middlebury 2014 "Motorcycle" at a quarter of its
-size, as scikit-image ships it (inside its wheel; nothing is downloaded), read through its own
-Middlebury ``calib.txt`` layout and perceived with the stereo backend's defaults (issue #13)."""
+size, as scikit-image ships it (inside its wheel; nothing is downloaded), written by
+``benchmarks/real_pair.py``, read through its Middlebury ``calib.txt`` and perceived with the
+stereo backend's defaults (issue #13)."""
 
 from __future__ import annotations
 
+import importlib.util
 import json
 from pathlib import Path
 
-import cv2
 import numpy as np
 import pytest
 from click.testing import CliRunner
@@ -15,30 +16,16 @@ from click.testing import CliRunner
 from ega.cli import cli
 from ega.io.stereo_calibration import read_stereo_calibration, write_stereo_calibration
 
-skimage_data = pytest.importorskip("skimage.data")
-
-# scikit-image's docstring of stereo_motorcycle (the full-size calib.txt divided by 4);
-# ndisp 270 / 4 rounded up
-CALIB = """cam0=[994.978 0 311.193; 0 994.978 254.877; 0 0 1]
-cam1=[994.978 0 342.279; 0 994.978 254.877; 0 0 1]
-doffs=31.086
-baseline=193.001
-width=741
-height=500
-ndisp=68
-isint=0
-"""
+pytest.importorskip("skimage.data")
+SCRIPT = Path(__file__).resolve().parents[2] / "benchmarks" / "real_pair.py"
 
 
 @pytest.fixture(scope="module")
 def pair(tmp_path_factory) -> Path:
-    d = tmp_path_factory.mktemp("motorcycle")
-    left, right, disparity = skimage_data.stereo_motorcycle()
-    cv2.imwrite(str(d / "left.png"), cv2.cvtColor(left, cv2.COLOR_RGB2BGR))
-    cv2.imwrite(str(d / "right.png"), cv2.cvtColor(right, cv2.COLOR_RGB2BGR))
-    np.save(d / "disp.npy", disparity.astype(np.float32))
-    (d / "calib.txt").write_text(CALIB)
-    return d
+    spec = importlib.util.spec_from_file_location("real_pair", SCRIPT)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module.write_pair(tmp_path_factory.mktemp("motorcycle"))
 
 
 def _perceive(pair: Path, calib: Path) -> dict:
