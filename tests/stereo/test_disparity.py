@@ -93,8 +93,8 @@ def _perceive(d) -> dict:
 
 
 def test_primitives_match_the_true_disparity(rendered_pairs) -> None:
-    """Measured on the textured default scene (docs/stereo.md): 906 primitives, 91.8 % within
-    1 px of the truth, median 0.22 px (3×3: 95.8 %, 0.10 px); OpenCV's SGBM at Canny edges
+    """Measured on the textured default scene (docs/stereo.md): 906 primitives, 93.2 % within
+    1 px of the truth, median 0.20 px (3×3: 97.1 %, 0.09 px); OpenCV's SGBM at Canny edges
     80.2 % (3×3: 98.3 %). The noise threshold from the sensor's noise keeps the texture's
     edges: with the median-amplitude model (``idim.noise=median``) 202 primitives, 80.7 %."""
     doc = _perceive(rendered_pairs["textured"])
@@ -192,3 +192,49 @@ def test_dense_depth_fills_in_the_edges_the_matcher_leaves(rendered_pairs) -> No
     assert stats["true"][0] >= 1.15 * stats["false"][0]
     assert stats["true"][1].within_3x3 >= stats["false"][1].within_3x3 - 0.02
     assert stats["true"][1].within_3x3 >= 0.9
+
+
+def test_edge_matches_near_the_rows_yield_to_an_unambiguous_dense_depth() -> None:
+    """An edge 10° off the rows has a disparity 5.8× as uncertain as its position: where the
+    dense depth is measured and not across a jump, that one is used; a steep edge, and a
+    near-row edge with no dense depth or on a jump, keep their own match."""
+    from ega.vision_backends.stereo.extract import Primitives2D
+    from ega.vision_backends.stereo.reconstruct import Primitives3D, yield_to_dense
+
+    n = 4
+    zeros3 = np.zeros((n, 3))
+    uv = np.array([[100.0, 100.0], [200.0, 100.0], [300.0, 100.0], [400.0, 100.0]])
+    theta = np.radians([10.0, 60.0, 10.0, 170.0])  # near the rows, steep, near, near (-10°)
+    pl = Primitives2D(uv=uv, theta=theta, phase=np.zeros(n), amplitude=np.ones(n),
+                      idim=zeros3, color_left=zeros3, color_middle=zeros3, color_right=zeros3,
+                      color_confidence=zeros3, confidence=np.ones(n))
+    m = n
+    rec = Primitives3D(position=np.zeros((m, 3)), direction=np.zeros((m, 3)),
+                       phase=np.zeros(m), color_left=np.zeros((m, 3)),
+                       color_middle=np.zeros((m, 3)), color_right=np.zeros((m, 3)),
+                       color_confidence=np.zeros((m, 3)), position_cov=np.zeros((m, 3, 3)),
+                       direction_cov=np.zeros((m, 3, 3)), confidence=np.ones(m),
+                       source=np.array([[0, 5], [1, 6], [2, 7], [3, 8]]))
+    disparity = np.full((480, 640), 50.0, np.float32)
+    disparity[95:105, 295:305] = np.nan  # no dense depth at the third
+    spread = np.zeros_like(disparity)
+    spread[95:105, 395:405] = 4.0  # the fourth lies on a jump
+    assert yield_to_dense(rec, pl, disparity, spread).tolist() == [True, False, False, False]
+
+
+def test_near_row_edges_on_the_dense_depth_are_more_accurate(rendered_pairs) -> None:
+    """Measured on the textured default scene (docs/stereo.md): the same 906 primitives,
+    within 1 px 91.8 → 93.2 %, median 0.22 → 0.20 px."""
+    from ega.disparity import primitive_disparity_errors
+    from ega.io.images import read_stereo_capture
+    from ega.vision_backends.stereo.pipeline import StereoBackend
+
+    d = rendered_pairs["textured"]
+    cap = read_stereo_capture(d / "left.png", d / "right.png", d / "stereo.yml")
+    truth = read_disparity(d / "disp.npy")
+    errors = {}
+    for angle in ("0", "20deg"):
+        prims = StereoBackend().with_options({"recon.dense_below_angle": angle}).perceive(cap)
+        errors[angle] = (len(prims), primitive_disparity_errors(prims, cap.calibration, truth))
+    assert errors["20deg"][0] == errors["0"][0]
+    assert errors["20deg"][1].within >= errors["0"][1].within + 0.005

@@ -150,6 +150,13 @@ class ReconParams:
     dense_spread: float = 1.0
     """... where SGBM's disparities within ``match.prior_radius`` of the primitive span at most
     this [px] (not across a depth jump)."""
+    dense_below_angle: float = math.radians(20.0)
+    """Edge matches whose tangent lies closer than this to the rows take the dense depth
+    instead where it is unambiguous (as ``from_dense``): an edge's disparity is uncertain by
+    σ⊥ / sin α along the rows. Measured with 12°, 16°, 20°, 25°: within 1 px 91.8, 92.8, 93.7,
+    93.9 % on the default scene's textured pair (906, 889, 870, 856 primitives with the
+    plain cut ``match.min_epipolar_angle``; this keeps those the dense match has no depth
+    for), 84.4–85.6 % on the real Motorcycle pair. 0 keeps every edge match (the paper's)."""
     dense_sigma: float = 0.25
     """σ of SGBM's disparity [px] (its median error on the rendered textured scenes is
     0.1–0.3 px), for the covariance of those primitives."""

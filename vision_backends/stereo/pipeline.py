@@ -48,6 +48,8 @@ from ega.vision_backends.stereo.reconstruct import (
     from_dense,
     reconstruct,
     refine_directions,
+    subset,
+    yield_to_dense,
 )
 from ega.vision_backends.stereo.rectify import Rectification, make_rectification
 
@@ -253,10 +255,11 @@ class StereoBackend:
         with timer.stage("reconstruct"):
             rec = reconstruct(rect.P1, rect.P2, pl, pr, matches, p.match.z_range, p.recon)
             if prior is not None and dense is not None and p.recon.from_dense:
-                rest = np.setdiff1d(np.arange(len(pl)), rec.source[:, 0])
                 full = dense.full_disparity(left.shape[:2])
                 with np.errstate(invalid="ignore", over="ignore"):  # ±inf where SGBM found none
                     spread = prior[1] - prior[0]
+                rec = subset(rec, ~yield_to_dense(rec, pl, full, spread, p.recon))
+                rest = np.setdiff1d(np.arange(len(pl)), rec.source[:, 0])
                 extra = from_dense(rect.P1, pl, rest, full, spread, rect.focal,
                                    rect.baseline, p.match.z_range, p.recon)
                 rec = concatenate([rec, extra])

@@ -203,6 +203,36 @@ def concatenate(parts: list[Primitives3D]) -> Primitives3D:
     return Primitives3D(**{n: np.concatenate([getattr(p, n) for p in parts]) for n in names})
 
 
+def subset(rec: Primitives3D, keep: NDArray[np.bool_]) -> Primitives3D:
+    """The primitives of ``rec`` where ``keep`` (M,) is true, in order."""
+    names = [f.name for f in dataclasses.fields(Primitives3D)]
+    return Primitives3D(**{n: getattr(rec, n)[keep] for n in names})
+
+
+def dense_is_unambiguous(pl: Primitives2D, left: NDArray[np.int64], disparity: NDArray,
+                         spread: NDArray, params: ReconParams | None = None
+                         ) -> NDArray[np.bool_]:
+    """(N,) for left primitives ``left``: the dense disparity at the primitive is measured and
+    its neighbourhood spans at most ``params.dense_spread`` [px] (not across a depth jump)."""
+    p = params or ReconParams()
+    u, v = nearest_pixel(pl.uv[left], disparity.shape)
+    d = disparity[v, u]
+    return np.isfinite(d) & (d > 0) & (spread[v, u] <= p.dense_spread)
+
+
+def yield_to_dense(rec: Primitives3D, pl: Primitives2D, disparity: NDArray, spread: NDArray,
+                   params: ReconParams | None = None) -> NDArray[np.bool_]:
+    """(M,) the edge matches of ``rec`` whose tangent lies closer than
+    ``params.dense_below_angle`` to the rows, where the dense depth is unambiguous: their
+    disparity is uncertain by σ⊥ / sin α (5.8× the edge's σ⊥ at 10°), the dense match's is
+    not."""
+    p = params or ReconParams()
+    left = rec.source[:, 0]
+    near_rows = np.abs(np.sin(pl.theta[left])) < np.sin(p.dense_below_angle)
+    return near_rows & (rec.source[:, 1] >= 0) & dense_is_unambiguous(pl, left, disparity,
+                                                                       spread, p)
+
+
 def from_dense(P1: F64, pl: Primitives2D, left: NDArray[np.int64], disparity: NDArray,
                spread: NDArray, focal: float, baseline: float, z_range: tuple[float, float],
                params: ReconParams | None = None) -> Primitives3D:
@@ -214,7 +244,7 @@ def from_dense(P1: F64, pl: Primitives2D, left: NDArray[np.int64], disparity: ND
     p = params or ReconParams()
     u, v = nearest_pixel(pl.uv[left], disparity.shape)
     d = disparity[v, u]
-    ok = np.isfinite(d) & (d > 0) & (spread[v, u] <= p.dense_spread)
+    ok = dense_is_unambiguous(pl, left, disparity, spread, p)
     return at_disparities(P1, pl, left[ok], d[ok], disparity, np.zeros((int(ok.sum()), 2)),
                           focal, baseline, z_range, p)
 
