@@ -29,6 +29,9 @@ HELD_MARGIN = 0.015
 HELD_LIFT = 0.01
 """The held object's bottom is taken this far above its support [m] (its cells on the support
 are the support's)."""
+DROP_AIM_MAX = 0.08
+"""The most a drop pose moves so that the held object, not the TCP, lies over the drop point
+[m] (:func:`aimed_at`)."""
 
 
 def held_outline(contour_points: ArrayLike, support: float, margin: float = HELD_MARGIN
@@ -68,6 +71,24 @@ def without_held(cells: ArrayLike, outline: ArrayLike, margin: float = 0.01
     return c[~inside]
 
 
+def aimed_at(pose: ArrayLike, centre: ArrayLike | None, max_shift: float = DROP_AIM_MAX
+             ) -> NDArray[np.float64]:
+    """The TCP pose (4, 4) ``pose`` moved horizontally so that a held object whose centre lies
+    at ``centre`` (3,) in the TCP frame [m] hangs over the pose's point, by at most
+    ``max_shift`` [m]; ``pose`` itself when ``centre`` is None. A pot held by its rim hangs
+    10–13 cm beside the hand: released with the TCP over the drop point, it landed on the
+    drop zone's edge or beyond."""
+    T = np.array(pose, dtype=float)
+    if centre is None:
+        return T
+    shift = -(T[:3, :3] @ np.asarray(centre, float))[:2]
+    n = float(np.linalg.norm(shift))
+    if n > max_shift:
+        shift *= max_shift / n
+    T[:2, 3] += shift
+    return T
+
+
 def _unit(v: NDArray[np.float64]) -> NDArray[np.float64]:
     n = np.linalg.norm(v, axis=1, keepdims=True)
     return np.divide(v, n, out=np.zeros_like(v), where=n > 0)
@@ -94,6 +115,15 @@ class CarryScene:
     outline: NDArray[np.float64]
     grasp: NDArray[np.float64]
 
+    def held_centre(self) -> NDArray[np.float64] | None:
+        """(3,) the held object's centre in the TCP frame [m]: the middle of its outline's
+        bounding box; None without an outline."""
+        if not len(self.outline):
+            return None
+        T_inv = np.linalg.inv(self.grasp)
+        local = self.outline @ T_inv[:3, :3].T + T_inv[:3, 3]
+        return np.asarray(0.5 * (local.min(axis=0) + local.max(axis=0)), float)
+
     def world(self, aperture: float, grasped_at: ArrayLike, start: ArrayLike
               ) -> CollisionWorld:
         """The collision world with the hand at ``aperture`` [m] holding the object, for a
@@ -101,8 +131,8 @@ class CarryScene:
         ``grasped_at`` [rad]. Taken out of it: the cells inside the held object at the grasp,
         and those the robot touches at the grasp and at ``start`` (it holds them, pushed them
         aside, or already stands there); robot pairs already touching at ``start`` are ignored
-        (the arm is there already: ARMAR-III's upper arm and forearm overlap at a strongly bent
-        elbow, in its URDF and MJCF alike, a contact before the F/T sensor). What the
+        (the arm is there already; until its model 0.1.1, ARMAR-III's upper arm and forearm
+        overlapped at a strongly bent elbow). What the
         held object touches at ``start`` stays: a carry that would start inside a neighbour
         has no plan (taking those cells out too, the plans of ARMAR-III's seed-47 complex
         rounds dragged the object sideways through them: 15 of 64 collided)."""

@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from ega.carry import CarryScene, path_free, plan_carry, tilt_within
+from ega.carry import CarryScene, aimed_at, path_free, plan_carry, tilt_within
 from ega.collision import CollisionWorld
 from ega.execution.ftmonitor import DEFAULT_THRESHOLDS, CollisionThresholds, FTMonitor
 from ega.execution.known_grasps import rot_z
@@ -173,6 +173,7 @@ class GraspExecutor:
         self._sense = 1
         self._q_grasp = np.asarray(robot.embodiment.home, float)
         self._notes: list[str] = []
+        self._held_centre: NDArray[np.float64] | None = None
 
     # --- public ----------------------------------------------------------------------------
 
@@ -192,6 +193,7 @@ class GraspExecutor:
         truth = TruthTracker(self.robot)
         self._truth, self._sense = truth, int(sense)
         self._notes = []
+        self._held_centre = None
         self.runner.sampler = truth.sample
         self.monitor.payload_mass, self.monitor.payload_com = 0.0, np.zeros(3)
         self.monitor.reset_filter()
@@ -319,6 +321,7 @@ class GraspExecutor:
         if r.embodiment.capabilities.symmetric and \
                 float(here[:3, 0] @ goal[:3, 0]) < 0:  # X and −X are the same grasp
             goal[:3, :2] *= -1.0
+        self._held_centre = scene.held_centre() if scene is not None else None
         rises = self._rises(r.q, here, goal, crossing)
         legs = self._over_the_top(r.q, goal, rises)
         planned = None
@@ -350,6 +353,7 @@ class GraspExecutor:
                 self._note(res, "set down on what already lies in the drop zone")
             return
         self._note(res, "carried in a straight line (no crossing over the top)")
+        goal = self._drop_posed(goal, goal)
         path = cartesian_path(self.kin, r.q, goal, self.config.motion)
         if path is None:
             ik = self.kin.ik(goal, seed=r.q)
@@ -358,6 +362,13 @@ class GraspExecutor:
                 return
             path = np.vstack([r.q, ik.q])
         self._move("carry", path, res, monitor="held")
+
+    def _drop_posed(self, goal: NDArray[np.float64], turned_as: NDArray[np.float64],
+                    height: float | None = None) -> NDArray[np.float64]:
+        """:func:`_posed` for a pose over the drop zone, moved so that the held object's centre
+        (from what the capture saw of it, :meth:`ega.carry.CarryScene.held_centre`), not the
+        TCP, lies over the drop point (:func:`ega.carry.aimed_at`)."""
+        return aimed_at(_posed(goal, turned_as, height), self._held_centre)
 
     def _note(self, res: AttemptResult, text: str) -> None:
         """Add ``text`` to the attempt's reason (kept after a collision: how it carried)."""
@@ -408,11 +419,11 @@ class GraspExecutor:
             for i in crossing_stops(heights):
                 top = float(heights[i])
                 for crossing_as in (goal, self.kin.fk(rising[i])):
-                    over = _posed(goal, crossing_as, top)
+                    over = self._drop_posed(goal, crossing_as, top)
                     across = cartesian_path(self.kin, rising[i], over, motion)
                     if across is None:
                         continue
-                    lowered = _posed(goal, self.kin.fk(across[-1]))
+                    lowered = self._drop_posed(goal, self.kin.fk(across[-1]))
                     down = cartesian_path(self.kin, across[-1], lowered, motion)
                     if down is not None:
                         return np.vstack([q0[None], rising[1:i + 1], across[1:]]), down
@@ -433,7 +444,7 @@ class GraspExecutor:
         for turned_as in (here, goal):
             for angle in RISE_TURNS:
                 for offset in CARRY_GOAL_OFFSETS:
-                    T = _posed(goal, _yawed(turned_as, float(angle)))
+                    T = self._drop_posed(goal, _yawed(turned_as, float(angle)))
                     T[:3, 3] += offset
                     ik = kin.ik(T, seed=q, max_attempts=1)
                     if ik.success and upright(ik.q) and not world.in_collision(ik.q):

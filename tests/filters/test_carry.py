@@ -7,8 +7,10 @@ import numpy as np
 import pytest
 
 from ega.carry import (
+    DROP_AIM_MAX,
     HELD_LIFT,
     CarryScene,
+    aimed_at,
     held_outline,
     path_free,
     plan_carry,
@@ -128,3 +130,32 @@ def test_cells_the_robot_touches_are_taken_off(robot, kin):
     far = np.array([[0.45, 0.3, 0.05], [0.2, -0.3, 0.05]])
     kept = off_robot(kin, np.vstack([at_hand, far]), q, 0.005)
     assert np.allclose(np.sort(kept, axis=0), np.sort(far, axis=0))
+
+
+def test_the_drop_is_aimed_at_the_held_objects_centre_not_the_tcp():
+    """A pot held by its rim hangs beside the hand: the drop pose moves so that its centre,
+    not the TCP, lies over the drop point, by at most DROP_AIM_MAX."""
+    drop = down(0.4, -0.5, 1.05)
+    near = np.array([0.03, 0.04, -0.1])  # in the TCP frame (Z down: y and z flip in the world)
+    T = aimed_at(drop, near)
+    centre = T[:3, :3] @ near + T[:3, 3]
+    np.testing.assert_allclose(centre[:2], drop[:2, 3], atol=1e-12)
+    np.testing.assert_allclose(T[:3, :3], drop[:3, :3])
+    assert T[2, 3] == drop[2, 3]
+    far = aimed_at(drop, np.array([0.2, 0.0, -0.1]))
+    assert np.linalg.norm(far[:2, 3] - drop[:2, 3]) == pytest.approx(DROP_AIM_MAX)
+    assert far[0, 3] < drop[0, 3]  # towards the side the hand is on
+    np.testing.assert_allclose(aimed_at(drop, None), drop)
+
+
+def test_the_held_centre_comes_from_the_outline_in_the_tcp_frame(kin):
+    grasp = down(0.5, 0.0, 0.2)
+    rim = np.array([[0.55, -0.05, 0.2], [0.65, 0.05, 0.2], [0.55, 0.05, 0.2], [0.65, -0.05, 0.2]])
+    outline = held_outline(rim, support=0.0)
+    scene = CarryScene(lambda a: kin, (FLOOR,), np.zeros((0, 3)), 0.005, outline, grasp)
+    c = scene.held_centre()
+    # the rim's middle is 0.1 m along +x of the TCP and the object reaches down to the floor
+    np.testing.assert_allclose(c[:2], [0.1, 0.0], atol=1e-9)
+    assert c[2] == pytest.approx((0.2 - HELD_LIFT) / 2, abs=1e-9)
+    empty = CarryScene(lambda a: kin, (FLOOR,), np.zeros((0, 3)), 0.005, np.zeros((0, 3)), grasp)
+    assert empty.held_centre() is None
