@@ -157,6 +157,22 @@ class SimRobot:
         return frozenset(int(g) for g in range(m.ngeom) if m.geom_bodyid[g] in bodies)
 
 
+BIN_HEIGHT = 0.06
+"""Height of the bin's walls above the drop zone's floor [m]: the objects a carry releases
+(its TCP at least 0.15 m above that floor) fall in over them and stay."""
+
+
+def drop_bin(zone: NDArray[np.float64]) -> tuple[float, ...] | None:
+    """``Scene.bin`` around a drop zone ((2, 3) world box [min, max]; its floor at z min),
+    walls :data:`BIN_HEIGHT` high; None for an empty zone. Without walls, what the hand
+    released on ARMAR-III's counter corner bounced or rolled off onto the floor."""
+    z = np.asarray(zone, float)
+    if z.shape != (2, 3) or np.any(z[1, :2] - z[0, :2] <= 0):
+        return None
+    return (float(z[0, 0]), float(z[0, 1]), float(z[1, 0]), float(z[1, 1]), float(z[0, 2]),
+            float(z[0, 2] + BIN_HEIGHT))
+
+
 def robot_world(embodiment: object, scene: Scene | str | Path, *, seed: int | None = None,
                 use_rig: bool = True, settle: bool = True, look: str | None = None
                 ) -> tuple[World, SimRobot]:
@@ -185,6 +201,7 @@ def robot_world(embodiment: object, scene: Scene | str | Path, *, seed: int | No
         placed = scene if spec is None else load_scene(spec, seed=seed, workspace=region,
                                                        redraw=redraw)
         placed = place_on(placed, itf.table, region)  # type: ignore[arg-type]
+        placed = dataclasses.replace(placed, bin=drop_bin(itf.drop_zone))
         if use_rig and itf.rig is not None:
             placed = dataclasses.replace(placed, rig=itf.rig)
         if look is not None:

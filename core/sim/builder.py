@@ -99,6 +99,8 @@ def build_spec(scene: Scene, robot: RobotAttachment | None = None) -> mujoco.MjS
         add_object(spec, i, placement, scene.surface_height, textured=textured)
     if scene.corral is not None:
         _corral(spec, scene.corral, scene.surface_height)
+    if scene.bin is not None:
+        _bin(spec, scene.bin)
     if robot is not None:
         T = np.asarray(robot.base_pose, float)
         frame = spec.worldbody.add_frame(pos=T[:3, 3].tolist(),
@@ -108,6 +110,29 @@ def build_spec(scene: Scene, robot: RobotAttachment | None = None) -> mujoco.MjS
 
 
 CORRAL_NAME = "corral"
+BIN_NAME = "bin"
+BIN_WALL = 0.008
+"""Thickness of a bin's walls [m] (outside its footprint)."""
+
+
+def bin_wall_names(count: int = 4) -> list[str]:
+    """The geom names of a bin's walls."""
+    return [f"{BIN_NAME}_{k}" for k in range(count)]
+
+
+def _bin(spec: mujoco.MjSpec, box: tuple[float, ...]) -> None:
+    """Four fixed walls just outside the footprint (x_min, y_min, x_max, y_max), from
+    ``floor`` to ``top`` [m] (``Scene.bin``)."""
+    x0, y0, x1, y1, floor, top = (float(v) for v in box)
+    cx, cy, hx, hy, hz = (x0 + x1) / 2, (y0 + y1) / 2, (x1 - x0) / 2, (y1 - y0) / 2, \
+        (top - floor) / 2
+    t = BIN_WALL / 2
+    walls = ((hx + t, 0.0, t, hy + 2 * t), (-hx - t, 0.0, t, hy + 2 * t),
+             (0.0, hy + t, hx + 2 * t, t), (0.0, -hy - t, hx + 2 * t, t))
+    for name, (dx, dy, sx, sy) in zip(bin_wall_names(), walls, strict=True):
+        spec.worldbody.add_geom(name=name, type=mujoco.mjtGeom.mjGEOM_BOX,
+                                size=[sx, sy, hz], pos=[cx + dx, cy + dy, floor + hz],
+                                rgba=[0.35, 0.45, 0.55, 1.0])
 
 
 def _corral(spec: mujoco.MjSpec, corral: tuple[float, ...], z0: float) -> None:

@@ -154,6 +154,9 @@ class Scene:
             settle again (a pile; a complex scene redrawn in a small region).
         look: how surfaces are rendered (:data:`ega.sim.textures.LOOKS`): ``textured`` (grain
             on objects, table and floor) or ``flat`` (colours only).
+        bin: optional (x_min, y_min, x_max, y_max, floor, top) [m] of a bin with thin walls
+            from ``floor`` up to ``top`` around that footprint: the drop zone of a robot's
+            world (:func:`ega.execution.robot_world`), so that released objects stay in it.
     """
 
     name: str
@@ -164,6 +167,7 @@ class Scene:
     workspace: Workspace = field(default_factory=Workspace)
     corral: tuple[float, ...] | None = None
     look: str = "textured"
+    bin: tuple[float, ...] | None = None
 
     @property
     def surface_height(self) -> float:

@@ -9,7 +9,7 @@ Contract (the ``oracle`` vision backend and the executor rely on it):
 - ``World.objects: list[PlacedObject]``; each has ``name``, ``body_id``, ``geom_ids: list[int]``,
   ``color`` (RGB in [0, 1]), ``mass`` [kg], ``definition`` (its ObjectDef) and ``pose()`` (current
   4×4 ``T_world_object`` read from ``data``).
-- ``World.surface_geom_ids``: the floor and table geoms.
+- ``World.surface_geom_ids``: the floor, table and bin-wall geoms.
 - ``World.capture() -> ega.specs.Capture`` with left, right, calibration, depth,
   segmentation and ``world=self``.
 
@@ -26,7 +26,14 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from ega.sim.builder import CORRAL_NAME, FLOOR_NAME, RobotAttachment, build_spec, object_body_name
+from ega.sim.builder import (
+    CORRAL_NAME,
+    FLOOR_NAME,
+    RobotAttachment,
+    bin_wall_names,
+    build_spec,
+    object_body_name,
+)
 from ega.sim.objects import ObjectDef
 from ega.sim.rig import StereoImages, StereoRig
 from ega.sim.scene import Scene
@@ -76,7 +83,8 @@ class World:
             geoms = [g for g in range(model.ngeom) if model.geom_bodyid[g] == bid]
             self.objects.append(PlacedObject(obj.name, bid, geoms, obj.color, obj.mass, obj,
                                              data, model))
-        surfaces = [FLOOR_NAME] + (["table"] if scene.table is not None else [])
+        surfaces = [FLOOR_NAME] + (["table"] if scene.table is not None else []) + \
+            (bin_wall_names() if scene.bin is not None else [])
         self.surface_geom_ids: list[int] = [
             mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, n) for n in surfaces]
         self.settle_report: SettleReport | None = None
