@@ -10,7 +10,9 @@ every attempt (:attr:`RunConfig.max_accepted`).
 *successful*, *unstable* or *collision* attempt the robot looks again; after an *unsuccessful*
 one (the fingers closed on nothing) it tries the next accepted hypothesis. Hypotheses that match
 an attempt of this run that did not succeed (same EGA type, TCP within ``repeat_distance`` and
-``repeat_angle``) are not tried again, so a run cannot loop on one failure.
+``repeat_angle``) are not tried again, so a run cannot loop on one failure; nor are grasps
+within ``give_up_radius`` of ``give_up_after`` attempts that did not succeed (any type, any
+direction), so it cannot loop on one object it cannot hold either.
 """
 
 from __future__ import annotations
@@ -68,6 +70,13 @@ class RunConfig:
     """A hypothesis this close (P_TCP) to a failed attempt of the same type is not retried [m]."""
     repeat_angle: float = math.radians(15.0)
     """... and whose approach direction is within this angle of it [rad]."""
+    give_up_after: int = 3
+    """A hypothesis with this many attempts of this run that did not succeed within
+    ``give_up_radius`` of it (P_TCP, any EGA type and direction) is not tried (0: never give
+    up). ARMAR-III pinched a 0.45 kg pot's rim all round: 26 of one round's 30 attempts
+    slipped (held-out seed 71)."""
+    give_up_radius: float = 0.05
+    """... [m]."""
     grasp_source: str = "ega"
     """Where the candidates come from (:mod:`ega.grasp_sources`): ``ega`` or a baseline."""
     max_failures: int = 0
@@ -241,6 +250,17 @@ def left_behind(world: Any, drop_zone: NDArray, grasps: Oppositions,
                     drop_zone, nearest_objects(world, grasps.position), verdicts)
 
 
+def _given_up(grasps: Oppositions, tried: list[tuple[int, NDArray]], radius: float,
+              after: int) -> NDArray[np.bool_]:
+    """(N,) grasps with at least ``after`` tried TCPs within ``radius`` [m] (none for
+    ``after`` 0)."""
+    if after <= 0 or len(tried) < after or not len(grasps):
+        return np.zeros(len(grasps), dtype=bool)
+    places = np.array([T[:3, 3] for _, T in tried])
+    d = np.linalg.norm(grasps.position[:, None, :] - places[None, :, :], axis=2)
+    return (d <= radius).sum(axis=1) >= after
+
+
 def _similar_to(grasps: Oppositions, tried: list[tuple[int, NDArray]], distance: float,
                 angle: float) -> NDArray[np.bool_]:
     """(N,) grasps that repeat a tried (EGA, TCP) within ``distance`` [m] and ``angle`` [rad]."""
@@ -319,7 +339,8 @@ class Exploration:
                 with timer.stage("hypotheses"):
                     hyps = source.propose(capture, prims)
                     grasps = hyps.grasps
-                    fresh = ~_similar_to(grasps, tried, cfg.repeat_distance, cfg.repeat_angle)
+                    fresh = ~(_similar_to(grasps, tried, cfg.repeat_distance, cfg.repeat_angle)
+                              | _given_up(grasps, tried, cfg.give_up_radius, cfg.give_up_after))
                     grasps = grasps.take(fresh)
                 with timer.stage("ranking"):
                     context = RankingContext(capture.calibration.left.position,
