@@ -1,4 +1,5 @@
-"""IK benchmark: damped least squares with restarts vs. the same solver without restarts.
+"""IK benchmark: damped least squares with random or sampled restarts (:mod:`ega.reach`) vs.
+the same solver without restarts.
 
 Targets are FK poses of uniform random in-limit configurations (all reachable); every solve
 starts from the embodiment's home configuration. Prints success rate and time per solve of
@@ -16,14 +17,15 @@ import numpy as np
 
 from ega.ik import IKOptions
 from ega.plugins import get_plugin_manager
+from ega.reach import reach_samples
 
 
-def run(kin, targets, seed, options: IKOptions) -> dict[str, float]:
+def run(kin, targets, seed, options: IKOptions, restarts: str = "random") -> dict[str, float]:
     """Solve every target; success rate and time statistics [ms]."""
     times, ok, attempts, iterations = [], [], [], []
     for T in targets:
         t0 = time.perf_counter()
-        r = kin.ik(T, seed=seed, options=options)
+        r = kin.ik(T, seed=seed, options=options, restarts=restarts)
         times.append(time.perf_counter() - t0)
         ok.append(r.success)
         attempts.append(r.attempts)
@@ -53,20 +55,25 @@ def main() -> None:
     fk_us = (time.perf_counter() - t0) / args.n * 1e6
 
     default = IKOptions()
+    filters = IKOptions(max_attempts=4)
     variants = {
-        "DLS + restarts (default)": default,
-        "DLS, no restarts": IKOptions(max_attempts=1),
-        "DLS, no restarts, 200 steps, no stall exit": IKOptions(
-            max_attempts=1, max_iterations=200, stall_iterations=10**6),
+        "DLS + restarts (default)": (default, "random"),
+        "DLS, no restarts": (IKOptions(max_attempts=1), "random"),
+        "DLS, no restarts, 200 steps, no stall exit": (IKOptions(
+            max_attempts=1, max_iterations=200, stall_iterations=10**6), "random"),
+        "DLS + 3 random restarts": (filters, "random"),
+        "DLS + 3 sampled restarts (the filters')": (filters, "sampled"),
     }
+    reach_samples(kin)  # made once per arm and process: not part of a solve
+
     print(f"{args.embodiment}: {args.n} reachable targets (FK of random in-limit q), seed = home,"
           f" tolerance {default.position_tolerance * 1e3:g} mm / "
           f"{np.degrees(default.orientation_tolerance):.3g}°;  FK {fk_us:.1f} µs")
     print(f"{'variant':45s} {'success':>8s} {'mean':>8s} {'median':>8s} {'p95':>8s} {'max':>8s}"
           f" {'attempts':>9s} {'steps':>7s}")
     results = {}
-    for name, opts in variants.items():
-        r = results[name] = run(kin, targets, robot.home, opts)
+    for name, (opts, restarts) in variants.items():
+        r = results[name] = run(kin, targets, robot.home, opts, restarts)
         print(f"{name:45s} {r['success'] * 100:7.1f}% {r['mean_ms']:6.3f}ms {r['median_ms']:6.3f}ms"
               f" {r['p95_ms']:6.3f}ms {r['max_ms']:6.2f}ms {r['attempts']:9.2f} "
               f"{r['iterations']:7.1f}")
@@ -79,6 +86,9 @@ def main() -> None:
     far[:3, 3] = robot.base_pose[:3, 3] + [2.0, 0.0, 0.5]
     r = run(kin, [far] * 20, robot.home, default)
     print(f"unreachable target (all {default.max_attempts} attempts fail): "
+          f"{r['mean_ms']:.2f} ms per solve")
+    r = run(kin, [far] * 20, robot.home, filters, "sampled")
+    print(f"the same, sampled restarts (no sample near it: the seed only): "
           f"{r['mean_ms']:.2f} ms per solve")
 
 

@@ -1,6 +1,9 @@
 """The filters of the paper's Table 1, in its order: region of interest → reachable (IK at the
 grasp and the approach pose, and along the straight approach between them) → tool
-collision-free at both poses → a collision-free path from the current configuration.
+collision-free at both poses → a collision-free path from the current configuration. The tool's
+pose is fixed by the TCP's, so it is checked once both poses have IK solutions and before the
+straight approach (the costliest part of *reachable*, tens of IK solves): a grasp that fails
+both is counted as a tool collision.
 Hypotheses are taken best first until ``max_accepted`` pass.
 
 With an :class:`~ega.occupancy.OccupancyMap` (the default planning world, docs/planning-world.md)
@@ -53,9 +56,13 @@ class FilterParams:
     """Edge of the cubes standing for the reconstructed primitives [m]."""
     aperture_step: float = 0.005
     """Hand openings are rounded to this for the collision models (one model per step) [m]."""
-    ik_attempts: int = 6
-    """IK starts per pose (the seed, then random restarts): the filter only needs to know
-    whether a pose is reachable, and an unreachable one costs every attempt."""
+    ik_attempts: int = 4
+    """IK starts per pose at most: the seed, then restarts (``ik_restarts``); the filter only
+    needs to know whether a pose is reachable, and an unreachable one costs every attempt."""
+    ik_restarts: str = "sampled"
+    """``"sampled"``: restart from the sampled configurations whose TCP is near the pose
+    (:mod:`ega.reach`), none when no sample is near: most unreachable poses cost one descent;
+    ``"random"``: uniform random restarts."""
     planner: PlannerOptions = field(default_factory=PlannerOptions)
     straight_approach: bool = True
     """Reachable also means the straight approach (approach pose → grasp pose along Z_TCP)
@@ -208,26 +215,33 @@ class GraspFilter:
             T = grasps.tcp[k]
             with timer.stage("reachable"):
                 tries = self.params.ik_attempts
+                how = self.params.ik_restarts
                 first = kin.ik(approach_pose(T, self.params.approach_distance), seed=q_current,
-                               max_attempts=tries)
-                second = kin.ik(T, seed=first.q, max_attempts=tries) if first.success else first
-                q_end = second.q if second.success else None
-                if first.success and q_end is not None and self.params.straight_approach:
-                    q_end = _straight_end(kin, first.q, T)
-            if not (first.success and q_end is not None):
+                               max_attempts=tries, restarts=how)
+                second = (kin.ik(T, seed=first.q, max_attempts=tries, restarts=how)
+                          if first.success else first)
+            if not second.success:
                 verdict[k] = UNREACHABLE
                 continue
-            q_app[k], q_grasp[k] = first.q, q_end
+            # the tool's pose is the TCP's: checked before the (costlier) straight approach
             with timer.stage("tool_collision"):
                 if seen:
                     own = own_contour_points(grasps, int(k), self.primitives)
-                    hit = world.tool_in_collision(q_end, own, self.contact_radius,
+                    hit = world.tool_in_collision(second.q, own, self.contact_radius,
                                                   sweep=self.params.approach_distance)
                 else:
-                    hit = world.tool_in_collision(first.q) or world.tool_in_collision(q_end)
+                    hit = world.tool_in_collision(first.q) or world.tool_in_collision(second.q)
             if hit:
                 verdict[k] = TOOL_COLLISION
                 continue
+            q_end: NDArray | None = second.q
+            if self.params.straight_approach:
+                with timer.stage("reachable"):
+                    q_end = _straight_end(kin, first.q, T)
+            if q_end is None:
+                verdict[k] = UNREACHABLE
+                continue
+            q_app[k], q_grasp[k] = first.q, q_end
             with timer.stage("path"):
                 plan = plan_path(lambda q, w=world: not w.in_collision(q), q_current, first.q,
                                  kin.lower, kin.upper, self.params.planner)

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import time
 import zlib
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -86,13 +86,16 @@ def solve_dls(
     upper: NDArray[np.float64],
     options: IKOptions,
     rng: np.random.Generator | int | None = None,
+    restarts: NDArray[np.float64] | Callable[[], NDArray[np.float64]] | None = None,
 ) -> IKResult:
     """Solve for ``q`` with ``oMf[frame_id](q) = target`` (both in the model's root frame).
 
     ``model`` must be a fixed-base chain of 1-DOF joints (q and its tangent coincide). The
     seed is tried first; a successful result is wrapped by ±2π towards the seed on joints whose
     range exceeds a turn. ``rng``: generator or seed for the restarts; default a seed derived
-    from the target, so results are reproducible.
+    from the target, so results are reproducible. ``restarts``: (m, n) configurations to start
+    from after the seed instead of random ones (then at most ``1 + m`` attempts), or a function
+    giving them, called only when the seed fails.
     """
     t0 = time.perf_counter()
     o = options
@@ -102,8 +105,19 @@ def solve_dls(
     best: tuple[float, NDArray[np.float64], float, float] | None = None
     iterations = 0
     attempts = max(1, o.max_attempts)
-    for attempt in range(attempts):
-        q0 = seed if attempt == 0 else lower + rng.random(len(lower)) * (upper - lower)
+    attempt = 0
+    while attempt < attempts:
+        if attempt == 0:
+            q0 = seed
+        elif restarts is not None:
+            if callable(restarts):
+                restarts = restarts()
+            attempts = min(attempts, 1 + len(restarts))
+            if attempt >= attempts:
+                break
+            q0 = restarts[attempt - 1]
+        else:
+            q0 = lower + rng.random(len(lower)) * (upper - lower)
         q, dp, dr, it = _descend(model, data, frame_id, target, q0, lower, upper, o)
         iterations += it
         score = dp / o.position_tolerance + dr / o.orientation_tolerance
@@ -112,6 +126,7 @@ def solve_dls(
         if dp <= o.position_tolerance and dr <= o.orientation_tolerance:
             q = wrap_towards(q, seed, lower, upper)
             return IKResult(q, True, dp, dr, iterations, attempt + 1, time.perf_counter() - t0)
+        attempt += 1
     assert best is not None
     return IKResult(best[1], False, best[2], best[3], iterations, attempts,
                     time.perf_counter() - t0)

@@ -14,7 +14,7 @@ first from the seed, then from random configurations within the limits.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import replace
 from functools import cached_property
 from pathlib import Path
@@ -26,7 +26,11 @@ from numpy.typing import ArrayLike, NDArray
 from ega.errors import EgaError, InputError, UnknownNameError
 from ega.ik import IKOptions, IKResult, solve_dls
 
-__all__ = ["IKOptions", "IKResult", "Kinematics"]
+__all__ = ["RESTARTS", "IKOptions", "IKResult", "Kinematics"]
+
+RESTARTS = ("random", "sampled")
+"""How :meth:`Kinematics.ik` restarts after the seed: uniform random configurations, or the
+sampled configurations whose TCP is near the target (:mod:`ega.reach`)."""
 
 
 class Kinematics:
@@ -203,11 +207,14 @@ class Kinematics:
         max_attempts: int | None = None,
         rng: np.random.Generator | int | None = None,
         options: IKOptions | None = None,
+        restarts: str = "random",
     ) -> IKResult:
         """A configuration whose TCP reaches ``target`` (4×4 T_world_tcp).
 
         Tries the seed first (the current configuration: solutions near it are preferred),
-        then random configurations within the limits (:func:`ega.ik.solve_dls`). Joints with
+        then random configurations within the limits (:func:`ega.ik.solve_dls`), or, with
+        ``restarts="sampled"``, the sampled configurations whose TCP is near the target
+        (:mod:`ega.reach`; none near it: the seed alone, a fast "unreachable"). Joints with
         more than one turn of range are wrapped by ±2π towards the seed when that stays within
         the limits. On failure, returns the attempt with the smallest error.
 
@@ -220,7 +227,10 @@ class Kinematics:
             rng: random generator or seed for the restarts (default: seeded from the target,
                 so a solve is reproducible).
             options: IK tuning for this call (default :attr:`options`).
+            restarts: ``"random"`` or ``"sampled"``.
         """
+        if restarts not in RESTARTS:
+            raise UnknownNameError("IK restarts", restarts, list(RESTARTS))
         o = options or self.options
         o = replace(
             o,
@@ -235,8 +245,14 @@ class Kinematics:
             raise EgaError(f"IK target must be a 4×4 pose, got shape {T.shape}")
         q_seed = 0.5 * (self.lower + self.upper) if seed is None else self.clip(self._check_q(seed))
         M_target = self._base_inv * pin.SE3(T[:3, :3], T[:3, 3])
+        near: Callable[[], NDArray[np.float64]] | None = None
+        if restarts == "sampled":
+            from ega.reach import reach_samples
+
+            k = o.max_attempts - 1
+            near = lambda: reach_samples(self).near(T, k)  # noqa: E731  (only if the seed fails)
         return solve_dls(self.model, self.data, self._fid, M_target, q_seed, self.lower,
-                         self.upper, o, rng)
+                         self.upper, o, rng, near)
 
     # --- collision geometry ----------------------------------------------------------------
 

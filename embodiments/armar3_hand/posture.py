@@ -26,6 +26,10 @@ POSTURE_STEPS = 25
 """Null-space steps after a successful solve."""
 POSTURE_GAIN = 0.3
 """Fraction of (rest − q) taken per step (before projection)."""
+POSTURE_CONVERGED = 1e-3
+"""The null-space steps stop early when the posture step is below this [rad] (the solution is
+as close to rest as the task allows: seeded from a neighbouring solution, as along a straight
+approach, that takes a few steps instead of :data:`POSTURE_STEPS`)."""
 
 
 class PostureKinematics(Kinematics):
@@ -48,14 +52,15 @@ class PostureKinematics(Kinematics):
     def ik(self, target: ArrayLike, seed: ArrayLike | None = None, *,
            position_tolerance: float | None = None, orientation_tolerance: float | None = None,
            max_attempts: int | None = None, rng: np.random.Generator | int | None = None,
-           options: IKOptions | None = None, posture: bool = True) -> IKResult:
+           options: IKOptions | None = None, restarts: str = "random",
+           posture: bool = True) -> IKResult:
         """As :meth:`ega.kinematics.Kinematics.ik` (``seed`` defaults to :attr:`rest`), then
         (``posture``) the solution drawn towards :attr:`rest` in the null space."""
         t0 = time.perf_counter()
         res = super().ik(target, self.rest if seed is None else seed,
                          position_tolerance=position_tolerance,
                          orientation_tolerance=orientation_tolerance, max_attempts=max_attempts,
-                         rng=rng, options=options)
+                         rng=rng, options=options, restarts=restarts)
         if not (posture and res.success):
             return res
         o = options or self.options
@@ -88,8 +93,12 @@ class PostureKinematics(Kinematics):
             Je = pin.Jlog6(iMd.inverse()) @ J
             pinv = Je.T @ np.linalg.inv(Je @ Je.T + lam)
             N = np.eye(self.nq) - pinv @ Je
-            step = pinv @ err + N @ (POSTURE_GAIN * w * (self.rest - q))
-            q = np.clip(q + step, self.lower, self.upper)
+            towards = N @ (POSTURE_GAIN * w * (self.rest - q))
+            q_next = np.clip(q + pinv @ err + towards, self.lower, self.upper)
+            moved = float(np.abs(q_next - q).max())
+            q = q_next
+            if moved < POSTURE_CONVERGED:
+                break
         # converge the task exactly again
         for _ in range(10):
             iMd, err, dp, dr = self._error(q, M)
