@@ -9,8 +9,9 @@ every attempt (:attr:`RunConfig.max_accepted`).
 "The scene has changed" is decided from what the hand senses, not from the simulator: after a
 *successful*, *unstable* or *collision* attempt the robot looks again; after an *unsuccessful*
 one (the fingers closed on nothing) it tries the next accepted hypothesis. Hypotheses that match
-an attempt of this run that did not succeed (same EGA type, TCP within ``repeat_distance`` and
-``repeat_angle``) are not tried again, so a run cannot loop on one failure; nor are grasps
+an attempt of this run that did not succeed (same EGA type, TCP within ``repeat_distance`` —
+``repeat_distance_after_collision`` when it collided — and ``repeat_angle``) are not tried
+again, so a run cannot loop on one failure; nor are grasps
 within ``give_up_radius`` of ``give_up_after`` attempts that did not succeed (any type, any
 direction), so it cannot loop on one object it cannot hold either.
 """
@@ -20,7 +21,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -70,6 +71,11 @@ class RunConfig:
     """A hypothesis this close (P_TCP) to a failed attempt of the same type is not retried [m]."""
     repeat_angle: float = math.radians(15.0)
     """... and whose approach direction is within this angle of it [rad]."""
+    repeat_distance_after_collision: float = 0.03
+    """The same for an attempt that collided, within this [m]: a collision says the planning
+    world is wrong there, and the object it pushed is proposed again a little further on (an
+    EGA 1 whose finger came down on a lying cup's hidden side, then the same grasp 2 cm along:
+    2 of 6 pile collisions, seed 71)."""
     give_up_after: int = 3
     """A hypothesis with this many attempts of this run that did not succeed within
     ``give_up_radius`` of it (P_TCP, any EGA type and direction) is not tried (0: never give
@@ -250,7 +256,7 @@ def left_behind(world: Any, drop_zone: NDArray, grasps: Oppositions,
                     drop_zone, nearest_objects(world, grasps.position), verdicts)
 
 
-def _given_up(grasps: Oppositions, tried: list[tuple[int, NDArray]], radius: float,
+def _given_up(grasps: Oppositions, tried: Sequence[tuple[int, NDArray]], radius: float,
               after: int) -> NDArray[np.bool_]:
     """(N,) grasps with at least ``after`` tried TCPs within ``radius`` [m] (none for
     ``after`` 0)."""
@@ -261,7 +267,7 @@ def _given_up(grasps: Oppositions, tried: list[tuple[int, NDArray]], radius: flo
     return (d <= radius).sum(axis=1) >= after
 
 
-def _similar_to(grasps: Oppositions, tried: list[tuple[int, NDArray]], distance: float,
+def _similar_to(grasps: Oppositions, tried: Sequence[tuple[int, NDArray]], distance: float,
                 angle: float) -> NDArray[np.bool_]:
     """(N,) grasps that repeat a tried (EGA, TCP) within ``distance`` [m] and ``angle`` [rad]."""
     out = np.zeros(len(grasps), dtype=bool)
@@ -311,7 +317,9 @@ class Exploration:
         executor = GraspExecutor(robot)
         rng = np.random.default_rng(cfg.seed)
         memory = EpisodicMemory(cfg.memory, create=not self.resume)
-        run_id, tried = self._start(memory, world, embodiment)
+        run_id, failed = self._start(memory, world, embodiment)
+        tried = [(ega, T) for ega, T, _ in failed]  # attempts that did not succeed
+        collided = [(ega, T) for ega, T, label in failed if label == "collision"]
         from ega.coverage import instance_names
 
         summary = RunSummary(run_id, cfg, objects=len(world.objects),
@@ -340,6 +348,9 @@ class Exploration:
                     hyps = source.propose(capture, prims)
                     grasps = hyps.grasps
                     fresh = ~(_similar_to(grasps, tried, cfg.repeat_distance, cfg.repeat_angle)
+                              | _similar_to(grasps, collided,
+                                            cfg.repeat_distance_after_collision,
+                                            cfg.repeat_angle)
                               | _given_up(grasps, tried, cfg.give_up_radius, cfg.give_up_after))
                     grasps = grasps.take(fresh)
                 with timer.stage("ranking"):
@@ -401,6 +412,8 @@ class Exploration:
                         self.progress(summary.attempts, cfg.attempts, label)
                     if label != "successful":
                         tried.append((int(grasps.ega[k]), grasps.tcp[k]))
+                    if label == "collision":
+                        collided.append(tried[-1])
                     failures = 0 if label == "successful" else failures + 1
                     if label in SCENE_CHANGING or summary.attempts >= cfg.attempts or \
                             0 < cfg.max_failures <= failures:
@@ -421,8 +434,9 @@ class Exploration:
     # --- memory bookkeeping ----------------------------------------------------------------
 
     def _start(self, memory: Any, world: Any, embodiment: Any
-               ) -> tuple[int, list[tuple[int, NDArray]]]:
-        """A new run, or the last unfinished one of this config with its world state."""
+               ) -> tuple[int, list[tuple[int, NDArray, str]]]:
+        """A new run, or the last unfinished one of this config with its world state, and the
+        run's attempts that did not succeed as (EGA type, TCP, label)."""
         cfg = self.config
         if self.resume:
             runs = [r for r in memory.runs() if not r.finished]
@@ -447,7 +461,7 @@ class Exploration:
             state = memory.last_world_state(run.id)
             if state is not None:
                 world.set_state(state)
-            tried = [(int(r["ega"]), r["tcp"]) for r in memory.tried(run.id)
+            tried = [(int(r["ega"]), r["tcp"], r["label"]) for r in memory.tried(run.id)
                      if r["label"] != "successful"]
             return run.id, tried
         return memory.start_run(

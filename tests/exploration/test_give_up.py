@@ -30,3 +30,21 @@ def test_three_failures_around_a_place_give_it_up_for_every_type_and_direction()
     assert not _given_up(new, tried, cfg.give_up_radius, 0).any()  # 0: never give up
     # the repeat rule alone lets the same place through with another type
     assert not _similar_to(new, tried, cfg.repeat_distance, cfg.repeat_angle).any()
+
+
+def test_a_grasp_that_collided_is_not_retried_a_little_further_on():
+    """After a collision the same grasp 2 cm along is refused (the planning world was wrong
+    there); after another failure only within 1 cm; another direction is still allowed."""
+    cfg = RunConfig(embodiment="x")
+    failed = grasps_at([[0.40, 0.04, 0.03]])
+    again = grasps_at([[0.414, 0.054, 0.03], [0.40, 0.045, 0.03], [0.45, 0.04, 0.03]])
+    assert _similar_to(again, [(1, failed.tcp[0])], cfg.repeat_distance_after_collision,
+                       cfg.repeat_angle).tolist() == [True, True, False]
+    assert _similar_to(again, [(1, failed.tcp[0])], cfg.repeat_distance,
+                       cfg.repeat_angle).tolist() == [False, True, False]
+    tilted = again.tcp.copy()
+    c, s = np.cos(0.5), np.sin(0.5)  # approach tilted by ~29°
+    tilted[:, :3, :3] = tilted[:, :3, :3] @ np.array([[1, 0, 0], [0, c, -s], [0, s, c]])
+    other = Oppositions(**{**again.__dict__, "tcp": tilted})
+    assert not _similar_to(other, [(1, failed.tcp[0])], cfg.repeat_distance_after_collision,
+                           cfg.repeat_angle).any()
