@@ -125,6 +125,11 @@ class CollisionWorld:
         self._all = pin.GeometryData(geom)
         self._ignore_touching(q_ref, environment=True)
         self._tool = pin.GeometryData(geom)
+        pin.updateGeometryPlacements(model, self.data, geom, self._tool, q_ref)  # the surfaces
+        pin.framesForwardKinematics(model, self.data, q_ref)
+        tcp_in_joint = (self.data.oMi[last].inverse()
+                        * self.data.oMf[model.getFrameId(kinematics.tcp_frame)])
+        self._tcp_in_joint_inv = tcp_in_joint.inverse()
         tool = set(self.tool_ids)
         for k, pair in enumerate(geom.collisionPairs):
             active = self._all.activeCollisionPairs[k]
@@ -163,30 +168,40 @@ class CollisionWorld:
 
     def tool_in_collision(self, q: ArrayLike, exempt: ArrayLike | None = None,
                           exempt_radius: float = 0.0, sweep: float = 0.0) -> bool:
-        """True when the tool (hand) at ``q`` hits a surface or a seen cell.
+        """True when the tool (hand) at ``q`` hits a surface or a seen cell (as
+        :meth:`tool_in_collision_at` at the TCP pose of ``q``)."""
+        return self.tool_in_collision_at(self.kinematics.fk(np.asarray(q, float)), exempt,
+                                         exempt_radius, sweep)
+
+    def tool_in_collision_at(self, tcp: ArrayLike, exempt: ArrayLike | None = None,
+                             exempt_radius: float = 0.0, sweep: float = 0.0) -> bool:
+        """True when the tool (hand) with its TCP at ``tcp`` hits a surface or a seen cell.
+        The tool is rigid on the last joint, so its pose is the TCP's: no IK is needed.
 
         Args:
-            q: arm configuration [rad].
+            tcp: (4, 4) T_world_tcp [m].
             exempt: (M, 3) world points (the grasp's own contact edges); cells within
                 ``exempt_radius`` [m] of one of them do not count.
             sweep: also check the tool moved back along its Z_TCP by up to this [m] (the
                 straight approach), every two cells.
         """
-        q = np.asarray(q, float)
-        if pin.computeCollisions(self.kinematics.model, self.data, self.geometry,
-                                 self._tool, q, True):
+        tcp_base = self._base_inv @ np.asarray(tcp, float)
+        joint = pin.SE3(tcp_base[:3, :3], tcp_base[:3, 3]) * self._tcp_in_joint_inv
+        objects = self.geometry.geometryObjects
+        for g in self.tool_ids:
+            self._tool.oMg[g] = joint * objects[g].placement
+        if pin.computeCollisions(self.geometry, self._tool, True):
             return True
         if not self._tool_vs_cells:
             return False
-        return self._tool_hits_cells(q, exempt, exempt_radius, sweep)
+        return self._tool_hits_cells(tcp_base, exempt, exempt_radius, sweep)
 
-    def _tool_hits_cells(self, q: NDArray, exempt: ArrayLike | None, exempt_radius: float,
-                         sweep: float) -> bool:
-        """The tool against the octree, with contacts, so exempt cells can be told apart."""
-        model, geom = self.kinematics.model, self.geometry
-        pin.updateGeometryPlacements(model, self.data, geom, self._tool, q)
-        tcp = self._base_inv @ self.kinematics.fk(q)
-        back = tcp[:3, 2]
+    def _tool_hits_cells(self, tcp_base: NDArray, exempt: ArrayLike | None,
+                         exempt_radius: float, sweep: float) -> bool:
+        """The tool (placed in ``self._tool``) against the octree, with contacts, so exempt
+        cells can be told apart; ``tcp_base`` the TCP pose in the base frame."""
+        geom = self.geometry
+        back = tcp_base[:3, 2]
         ex = None
         if exempt is not None and len(np.asarray(exempt)):
             e = np.asarray(exempt, float).reshape(-1, 3)

@@ -5,7 +5,7 @@ outside the drop zone when a run stops, :func:`why_left` names the furthest filt
 any hypothesis aimed at it reached in the last capture (the object its TCP is nearest to, from
 the simulator: this is diagnosis, never used to choose a grasp):
 
-``no hypotheses`` < ``outside roi`` < ``no room`` < ``unreachable`` < ``tool collision`` <
+``no hypotheses`` < ``outside roi`` < ``no room`` < ``tool collision`` < ``unreachable`` <
 ``no path`` < ``not evaluated`` (the filter stopped at its quota first) < ``accepted`` (it had
 a grasp; the run stopped for another reason: budget, failures in a row).
 
@@ -34,7 +34,7 @@ from ega.filters import (
 from ega.sim_embodiment import in_drop_zone
 
 NO_HYPOTHESES = "no_hypotheses"
-FURTHEST = (NO_HYPOTHESES, OUTSIDE_ROI, NO_ROOM, UNREACHABLE, TOOL_COLLISION, NO_PATH,
+FURTHEST = (NO_HYPOTHESES, OUTSIDE_ROI, NO_ROOM, TOOL_COLLISION, UNREACHABLE, NO_PATH,
             NOT_EVALUATED, ACCEPTED)
 """Why an object was left, from the least to the most promising."""
 

@@ -1,9 +1,9 @@
-"""The filters of the paper's Table 1, in its order: region of interest → reachable (IK at the
-grasp and the approach pose, and along the straight approach between them) → tool
-collision-free at both poses → a collision-free path from the current configuration. The tool's
-pose is fixed by the TCP's, so it is checked once both poses have IK solutions and before the
-straight approach (the costliest part of *reachable*, tens of IK solves): a grasp that fails
-both is counted as a tool collision.
+"""The filters of the paper's Table 1: region of interest → tool collision-free at both poses →
+reachable (IK at the grasp and the approach pose, and along the straight approach between
+them) → a collision-free path from the current configuration. The paper checks *reachable*
+before the tool; the tool is rigid on the last joint, so its pose is the TCP's and needs no IK,
+and checked first it spares the IK of every grasp whose hand would hit the scene (the same
+grasps pass; a grasp that fails both is counted as a tool collision, not as unreachable).
 Hypotheses are taken best first until ``max_accepted`` pass.
 
 With an :class:`~ega.occupancy.OccupancyMap` (the default planning world, docs/planning-world.md)
@@ -40,7 +40,7 @@ ACCEPTED, OUTSIDE_ROI, NO_ROOM, UNREACHABLE, TOOL_COLLISION, NO_PATH, NOT_EVALUA
 ROOM_BATCH = 64
 """The room check runs on this many grasps (inside the region, in rank order) at a time, only
 as far as the filters get: grasps after the accepted ones stay ``not evaluated``."""
-VERDICTS = (ACCEPTED, OUTSIDE_ROI, NO_ROOM, UNREACHABLE, TOOL_COLLISION, NO_PATH, NOT_EVALUATED)
+VERDICTS = (ACCEPTED, OUTSIDE_ROI, NO_ROOM, TOOL_COLLISION, UNREACHABLE, NO_PATH, NOT_EVALUATED)
 """Every verdict, in the order the filters run."""
 
 
@@ -213,30 +213,26 @@ class GraspFilter:
             world = self.world(float(grasps.aperture[k]))
             kin = world.kinematics
             T = grasps.tcp[k]
+            with timer.stage("tool_collision"):  # the tool's pose is the TCP's: no IK needed
+                if seen:
+                    own = own_contour_points(grasps, int(k), self.primitives)
+                    hit = world.tool_in_collision_at(T, own, self.contact_radius,
+                                                     sweep=self.params.approach_distance)
+                else:
+                    hit = (world.tool_in_collision_at(
+                        approach_pose(T, self.params.approach_distance))
+                        or world.tool_in_collision_at(T))
+            if hit:
+                verdict[k] = TOOL_COLLISION
+                continue
             with timer.stage("reachable"):
-                tries = self.params.ik_attempts
-                how = self.params.ik_restarts
+                tries, how = self.params.ik_attempts, self.params.ik_restarts
                 first = kin.ik(approach_pose(T, self.params.approach_distance), seed=q_current,
                                max_attempts=tries, restarts=how)
                 second = (kin.ik(T, seed=first.q, max_attempts=tries, restarts=how)
                           if first.success else first)
-            if not second.success:
-                verdict[k] = UNREACHABLE
-                continue
-            # the tool's pose is the TCP's: checked before the (costlier) straight approach
-            with timer.stage("tool_collision"):
-                if seen:
-                    own = own_contour_points(grasps, int(k), self.primitives)
-                    hit = world.tool_in_collision(second.q, own, self.contact_radius,
-                                                  sweep=self.params.approach_distance)
-                else:
-                    hit = world.tool_in_collision(first.q) or world.tool_in_collision(second.q)
-            if hit:
-                verdict[k] = TOOL_COLLISION
-                continue
-            q_end: NDArray | None = second.q
-            if self.params.straight_approach:
-                with timer.stage("reachable"):
+                q_end = second.q if second.success else None
+                if q_end is not None and self.params.straight_approach:
                     q_end = _straight_end(kin, first.q, T)
             if q_end is None:
                 verdict[k] = UNREACHABLE

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pinocchio as pin
 import pytest
 
 from ega.collision import FLOOR, CollisionWorld
@@ -75,6 +76,27 @@ def test_primitive_cubes_block_the_tool(robot, kin_at):
                            like=cloud)
     assert again.tree is cloud.tree and len(again.kept_cells) == 1
     assert again.tool_in_collision(q) and not again.tool_in_collision(robot.home)
+
+
+def test_the_tool_is_placed_from_the_tcp_pose_alone(robot, kin_at):
+    """The filter checks the hand before IK: its geometry placed from T_world_tcp must be where
+    Pinocchio puts it at the configuration, and the verdicts must agree."""
+    kin = kin_at(0.03)
+    T0 = kin.fk(robot.home)
+    cells = [T0[:3, 3] + [0.0, 0.0, -0.05], [0.45, 0.0, 0.08]]
+    world = CollisionWorld(kin, [FLOOR], points=cells, cube=0.01, reference=robot.home)
+    rng = np.random.default_rng(4)
+    data, gdata = kin.model.createData(), pin.GeometryData(world.geometry)
+    verdicts = set()
+    for q in [robot.home] + list(kin.random_configuration(rng, 20)):
+        at_pose = world.tool_in_collision_at(kin.fk(q))
+        pin.updateGeometryPlacements(kin.model, data, world.geometry, gdata, q)
+        for g in world.tool_ids:
+            np.testing.assert_allclose(world._tool.oMg[g].homogeneous, gdata.oMg[g].homogeneous,
+                                       atol=1e-9)
+        assert at_pose == world.tool_in_collision(q)
+        verdicts.add(at_pose)
+    assert verdicts == {True, False}  # the poses tried both hit and miss
 
 
 def test_cells_just_above_a_surface_are_not_taken_for_the_robot(robot, kin_at):
