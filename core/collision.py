@@ -214,10 +214,10 @@ class CollisionWorld:
         request.num_max_contacts = 256 if ex is not None else 1
         result = coal.CollisionResult()
         identity = coal.Transform3s()
-        for g in self._tool_vs_cells:
-            placement = self._tool.oMg[g]
-            shape = geom.geometryObjects[g].geometry
-            for s in steps:
+        tools = [(self._tool.oMg[g], geom.geometryObjects[g].geometry)
+                 for g in self._tool_vs_cells]
+        for s in steps:  # the grasp pose first (where most hits are), then back along Z_TCP
+            for placement, shape in tools:
                 tf = coal.Transform3s(placement.rotation, placement.translation - s * back)
                 result.clear()
                 if not coal.collide(shape, tf, self.tree, identity, request, result):
