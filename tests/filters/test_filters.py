@@ -130,7 +130,7 @@ def test_planner_finds_a_valid_path_around_a_wall(robot, kin_at):
     assert not any(world.in_collision(q) for q in dense)
 
 
-def test_filters_in_the_papers_order_and_stop_at_max_accepted(robot, kin_at):
+def test_filters_in_order_and_stop_at_max_accepted(robot, kin_at):
     tcps = [
         down_grasp(0.45, 0.0, 0.10),      # fine
         down_grasp(0.90, 0.0, 0.10),      # outside the workspace box
@@ -160,6 +160,10 @@ def test_unreachable_grasp_is_counted(robot, kin_at):
     filt = GraspFilter(kin_at, workspace, np.zeros((0, 3)), reference=robot.home)
     result = filt.run(grasps_of([down_grasp(1.5, 0.0, 0.1)]), [0], robot.home)
     assert result.verdict.tolist() == [UNREACHABLE]
+    # the tool is checked first (its pose is the TCP's, no IK): out of reach *and* in the
+    # floor counts as a tool collision, unlike the paper's Table 1 order
+    both = filt.run(grasps_of([down_grasp(1.5, 0.0, -0.02)]), [0], robot.home)
+    assert both.verdict.tolist() == [TOOL_COLLISION]
 
 
 def test_a_straight_approach_that_ends_in_self_collision_is_unreachable(robot, kin_at):
