@@ -126,10 +126,7 @@ class CollisionWorld:
         self._ignore_touching(q_ref, environment=True)
         self._tool = pin.GeometryData(geom)
         pin.updateGeometryPlacements(model, self.data, geom, self._tool, q_ref)  # the surfaces
-        pin.framesForwardKinematics(model, self.data, q_ref)
-        tcp_in_joint = (self.data.oMi[last].inverse()
-                        * self.data.oMf[model.getFrameId(kinematics.tcp_frame)])
-        self._tcp_in_joint_inv = tcp_in_joint.inverse()
+        self._tcp_in_joint_inv = _tcp_in_last_joint(kinematics).inverse()
         tool = set(self.tool_ids)
         for k, pair in enumerate(geom.collisionPairs):
             active = self._all.activeCollisionPairs[k]
@@ -231,18 +228,20 @@ class CollisionWorld:
         return False
 
 
-def _hanging(kinematics: Kinematics, held: ArrayLike) -> pin.GeometryObject:
-    """The convex hull of ``held`` (K, 3) TCP-frame points [m], fixed to the last joint."""
+def _tcp_in_last_joint(kinematics: Kinematics) -> pin.SE3:
+    """The TCP frame in the frame of the arm's last joint (fixed: the same at every q)."""
     model = kinematics.model
     data = model.createData()
-    q = pin.neutral(model)
-    pin.framesForwardKinematics(model, data, q)
-    last = model.njoints - 1
-    fid = model.getFrameId(kinematics.tcp_frame)
-    joint_tcp = data.oMi[last].inverse() * data.oMf[fid]
+    pin.framesForwardKinematics(model, data, pin.neutral(model))
+    return data.oMi[model.njoints - 1].inverse() * data.oMf[model.getFrameId(kinematics.tcp_frame)]
+
+
+def _hanging(kinematics: Kinematics, held: ArrayLike) -> pin.GeometryObject:
+    """The convex hull of ``held`` (K, 3) TCP-frame points [m], fixed to the last joint."""
     pts = np.asarray(held, float).reshape(-1, 3)
     hull = coal.Convex.convexHull([np.asarray(p) for p in pts], False, "")
-    return pin.GeometryObject("held", last, 0, joint_tcp, hull)
+    return pin.GeometryObject("held", kinematics.model.njoints - 1, 0,
+                              _tcp_in_last_joint(kinematics), hull)
 
 
 def off_robot(kinematics: Kinematics, cells: ArrayLike, q: ArrayLike, cube: float,

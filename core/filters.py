@@ -213,22 +213,20 @@ class GraspFilter:
             world = self.world(float(grasps.aperture[k]))
             kin = world.kinematics
             T = grasps.tcp[k]
+            A = approach_pose(T, self.params.approach_distance)
             with timer.stage("tool_collision"):  # the tool's pose is the TCP's: no IK needed
                 if seen:
                     own = own_contour_points(grasps, int(k), self.primitives)
                     hit = world.tool_in_collision_at(T, own, self.contact_radius,
                                                      sweep=self.params.approach_distance)
                 else:
-                    hit = (world.tool_in_collision_at(
-                        approach_pose(T, self.params.approach_distance))
-                        or world.tool_in_collision_at(T))
+                    hit = world.tool_in_collision_at(A) or world.tool_in_collision_at(T)
             if hit:
                 verdict[k] = TOOL_COLLISION
                 continue
             with timer.stage("reachable"):
                 tries, how = self.params.ik_attempts, self.params.ik_restarts
-                first = kin.ik(approach_pose(T, self.params.approach_distance), seed=q_current,
-                               max_attempts=tries, restarts=how)
+                first = kin.ik(A, seed=q_current, max_attempts=tries, restarts=how)
                 second = (kin.ik(T, seed=first.q, max_attempts=tries, restarts=how)
                           if first.success else first)
                 q_end = second.q if second.success else None

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import coal
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -87,14 +88,24 @@ def test_the_tool_is_placed_from_the_tcp_pose_alone(robot, kin_at):
     world = CollisionWorld(kin, [FLOOR], points=cells, cube=0.01, reference=robot.home)
     rng = np.random.default_rng(4)
     data, gdata = kin.model.createData(), pin.GeometryData(world.geometry)
+    for k in range(len(world.geometry.collisionPairs)):  # the tool/surface pairs only
+        if not world._tool.activeCollisionPairs[k]:
+            gdata.deactivateCollisionPair(k)
     verdicts = set()
     for q in [robot.home] + list(kin.random_configuration(rng, 20)):
         at_pose = world.tool_in_collision_at(kin.fk(q))
-        pin.updateGeometryPlacements(kin.model, data, world.geometry, gdata, q)
+        # independently, from the configuration: Pinocchio's placements, coal against the cells
+        on_surface = pin.computeCollisions(kin.model, data, world.geometry, gdata, q, True)
+        on_cells = any(
+            coal.collide(world.geometry.geometryObjects[g].geometry,
+                         coal.Transform3s(gdata.oMg[g].rotation, gdata.oMg[g].translation),
+                         world.tree, coal.Transform3s(), coal.CollisionRequest(),
+                         coal.CollisionResult())
+            for g in world.tool_ids)
         for g in world.tool_ids:
             np.testing.assert_allclose(world._tool.oMg[g].homogeneous, gdata.oMg[g].homogeneous,
                                        atol=1e-9)
-        assert at_pose == world.tool_in_collision(q)
+        assert at_pose == (on_surface or on_cells)
         verdicts.add(at_pose)
     assert verdicts == {True, False}  # the poses tried both hit and miss
 
