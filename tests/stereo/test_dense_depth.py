@@ -231,6 +231,20 @@ def test_boolean_options() -> None:
     assert StereoBackend().with_options({"dense.pad_left": "true"}).params.dense.pad_left is True
     with pytest.raises(InputError, match="dense.enabled: expected bool, got 'maybe'"):
         StereoBackend().with_options({"dense.enabled": "maybe"})
+    with pytest.raises(InputError, match="dense.channels: expected one of luminance, rgb"):
+        StereoBackend().with_options({"dense.channels": "hsv"})
+
+
+def test_grey_and_colour_matching_agree(sim_run) -> None:
+    """SGBM on the grey pair (the default, a third faster) gives the depths of SGBM on the
+    colour pair wherever both measure."""
+    capture, _, result, _ = sim_run
+    colour = StereoBackend().with_options({"dense.channels": "rgb"}).run(capture)
+    grey = result.primitives.surface.depth
+    both = np.isfinite(grey) & np.isfinite(colour.primitives.surface.depth)
+    assert both.sum() > 0.8 * np.isfinite(grey).sum()
+    diff = np.abs(grey - colour.primitives.surface.depth)[both]
+    assert np.median(diff) < 1e-3 and np.mean(diff < 5e-3) > 0.95
 
 
 def test_the_nearer_surface_wins_at_depth_edges() -> None:

@@ -93,10 +93,10 @@ def _perceive(d) -> dict:
 
 
 def test_primitives_match_the_true_disparity(rendered_pairs) -> None:
-    """Measured on the textured default scene (docs/stereo.md): 906 primitives, 93.2 % within
-    1 px of the truth, median 0.20 px (3×3: 97.1 %, 0.09 px); OpenCV's SGBM at Canny edges
+    """Measured on the textured default scene (docs/stereo.md): 897 primitives, 93.9 % within
+    1 px of the truth, median 0.17 px (3×3: 98.0 %, 0.05 px); OpenCV's SGBM at Canny edges
     80.2 % (3×3: 98.3 %). The noise threshold from the sensor's noise keeps the texture's
-    edges: with the median-amplitude model (``idim.noise=median``) 202 primitives, 80.7 %."""
+    edges: with the median-amplitude model (``idim.noise=median``) 197 primitives, 82.7 %."""
     doc = _perceive(rendered_pairs["textured"])
     ours, sgbm = doc["truth"]["primitives"], doc["truth"]["sgbm_canny"]
     assert ours["count"] == doc["primitives"] >= 750
@@ -223,8 +223,8 @@ def test_edge_matches_near_the_rows_yield_to_an_unambiguous_dense_depth() -> Non
 
 
 def test_near_row_edges_on_the_dense_depth_are_more_accurate(rendered_pairs) -> None:
-    """Measured on the textured default scene (docs/stereo.md): the same 906 primitives,
-    within 1 px 91.8 → 93.2 %, median 0.22 → 0.20 px."""
+    """Measured on the textured default scene (docs/stereo.md): the same 897 primitives,
+    within 1 px 92.4 → 93.9 %, median 0.18 → 0.17 px."""
     from ega.disparity import primitive_disparity_errors
     from ega.io.images import read_stereo_capture
     from ega.vision_backends.stereo.pipeline import StereoBackend

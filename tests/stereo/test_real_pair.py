@@ -51,15 +51,31 @@ def test_the_middlebury_calibration_is_read_with_its_depth_range(pair):
 
 
 def test_dense_and_accurate_primitives_on_the_real_pair(pair):
-    """Floors a little under what the backend gives today (1,812 primitives, 84 % within
-    1 px, median 0.30 px; docs/stereo.md), beside OpenCV's SGBM at Canny edges."""
+    """Floors a little under what the backend gives today (1,598 primitives, 87.4 % within
+    1 px, median 0.27 px; docs/stereo.md), beside OpenCV's SGBM at Canny edges."""
     out = _perceive(pair, pair / "calib.txt")
     ours, sgbm = out["truth"]["primitives"], out["truth"]["sgbm_canny"]
     assert out["primitives"] >= 1000
     assert ours["count"] >= 0.75 * out["primitives"]  # the truth has holes (occlusions)
-    assert ours["within"] >= 0.80 and ours["median"] <= 0.35
-    assert ours["within_3x3"] >= 0.85
+    assert ours["within"] >= 0.85 and ours["median"] <= 0.30
+    assert ours["within_3x3"] >= 0.90
     assert sgbm["within"] >= 0.85  # the reference itself works on this pair
+
+
+def test_two_measurements_must_agree_at_depth_jumps(pair):
+    """``recon.near_side_agreement``: at a depth jump an edge match is dropped when its near
+    side disagrees, and a near-side match is kept only when the dense near side confirms it.
+    On this pair that takes 1 in 9 primitives away and the share within 1 px up by about three
+    points (84.4 → 87.4 %)."""
+    out = _perceive(pair, pair / "calib.txt")
+    off = CliRunner().invoke(cli, [
+        "perceive", "--left", str(pair / "left.png"), "--right", str(pair / "right.png"),
+        "--calib", str(pair / "calib.txt"), "--truth-disparity", str(pair / "disp.npy"),
+        "--out", str(pair / "p_off.json"), "--json", "-o", "recon.near_side_agreement=-1"])
+    assert off.exit_code == 0, off.output
+    off = json.loads(off.output)
+    assert 0.75 * off["primitives"] < out["primitives"] < off["primitives"]
+    assert out["truth"]["primitives"]["within"] > off["truth"]["primitives"]["within"] + 0.015
 
 
 def test_a_calibration_without_depths_searches_the_full_range(pair):

@@ -1,7 +1,7 @@
 """Dense depth of the rectified pair for the planning world (:class:`~ega.surfaces.SeenSurface`).
 
-OpenCV's semi-global matcher (``cv2.StereoSGBM``) on the rectified colour pair, box-averaged
-first by an integer factor when it is wider than ``max_width``; SGBM's uniqueness test,
+OpenCV's semi-global matcher (``cv2.StereoSGBM``) on the rectified pair (grey by default),
+box-averaged first by an integer factor when it is wider than ``max_width``; SGBM's uniqueness test,
 speckle filter and left–right check (``disp12MaxDiff``; optionally a second, mirrored run)
 reject the unmatched pixels. Then a texture-support mask: SGBM fills a textureless area with
 the disparity of the nearest edge — right inside a face bounded by its own edges, wrong on the
@@ -123,6 +123,9 @@ def _check(p: DenseParams) -> None:
     if p.block_size < 1 or p.block_size % 2 == 0:
         raise InputError("stereo options", "dense.block_size",
                          f"expected an odd number of pixels, got {p.block_size}")
+    if p.channels not in ("luminance", "rgb"):
+        raise InputError("stereo options", "dense.channels",
+                         f"expected luminance or rgb, got {p.channels!r}")
     if p.mode not in SGBM_MODES:
         raise InputError("stereo options", "dense.mode",
                          f"expected one of {', '.join(map(str, SGBM_MODES))}, got {p.mode}")
@@ -275,7 +278,12 @@ def dense_depth(left: NDArray[np.uint8], right: NDArray[np.uint8], rect: Rectifi
         empty = np.full((height, width), np.nan, np.float32)
         return DenseDepth(np.full((h, w), np.nan, np.float32), np.zeros((h, w), bool), empty,
                           camera, scale, (d_min, n_disp))
-    disparity = sgbm_disparity(small_l, small_r, d_min, n_disp, p)
+    if p.channels == "luminance":
+        grey_l, grey_r = (np.asarray(cv2.cvtColor(img, cv2.COLOR_RGB2GRAY), dtype=np.uint8)
+                          for img in (small_l, small_r))
+        disparity = sgbm_disparity(grey_l, grey_r, d_min, n_disp, p)
+    else:
+        disparity = sgbm_disparity(small_l, small_r, d_min, n_disp, p)
     textured = textured_pixels(small_l, p.min_texture)
     kept = nearest_within(supported_disparity(disparity, textured, p), p.foreground_radius)
     with np.errstate(divide="ignore", invalid="ignore"):

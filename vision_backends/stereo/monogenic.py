@@ -134,9 +134,9 @@ def monogenic(image: NDArray, params: FilterParams | None = None) -> Monogenic:
     """Monogenic signal of a grey (H, W) or RGB (H, W, 3) image (RGB → luminance).
 
     The image is mirror-padded by ``params.pad`` px and the FFT size rounded up to a fast
-    length; one real FFT forward and three back (even, h₁, h₂) in single precision, with the
-    filters precomputed once per image size (``scipy.fft`` workers as set by its
-    ``set_workers`` context; 1 by default).
+    length; one real DFT forward and three back (even, h₁, h₂) in single precision, with the
+    filters precomputed once per image size (OpenCV's DFT, on as many threads as
+    ``cv2.setNumThreads`` allows).
     """
     p = params or FilterParams()
     img = np.asarray(image)
@@ -181,19 +181,38 @@ def _strongest(channels: tuple[tuple[F32, F32, F32], ...]) -> Monogenic:
     return Monogenic(*best)
 
 
+@lru_cache(maxsize=8)
+def _packed_filters(rows: int, cols: int, wavelength: float, sigma_onf: float, n_scales: int,
+                    scale_mult: float) -> tuple[F32, ...]:
+    """The three kernels of :func:`_filters` as OpenCV packs the spectrum of a real image
+    (CCS, float32): each is the spectrum of a real kernel (the band-pass is real and even, the
+    Riesz kernels Hermitian), so its inverse is real and ``cv2.dft`` of that gives the
+    packed form exactly up to rounding."""
+    out = []
+    for half in _filters(rows, cols, wavelength, sigma_onf, n_scales, scale_mult):
+        kernel = sfft.irfft2(half.astype(np.complex128), s=(rows, cols))
+        packed = np.asarray(cv2.dft(kernel), dtype=np.float32)
+        packed.flags.writeable = False
+        out.append(packed)
+    return tuple(out)
+
+
 def _monogenic(img: F32, p: FilterParams) -> tuple[F32, F32, F32]:
-    """(even, h₁, h₂) of one grey float32 image."""
+    """(even, h₁, h₂) of one grey float32 image: one forward and three inverse real DFTs
+    with OpenCV in its packed (CCS) layout, about twice as fast as ``scipy.fft`` on one core
+    (0.8 + 3 × 1.1 ms against 1.9 + 3 × 2.1 ms for a 640 × 480 image)."""
     h, w = img.shape
     pad = int(p.pad)
     rows, cols = _fft_shape(img.shape, p)
-    padded = np.pad(img, ((pad, rows - h - pad), (pad, cols - w - pad)), mode="symmetric")
-    spectrum = sfft.rfft2(padded)
-    band, riesz_u, riesz_v = _filters(rows, cols, float(p.wavelength), float(p.sigma_onf),
-                                      int(p.n_scales), float(p.scale_mult))
-    crop = (slice(pad, pad + h), slice(pad, pad + w))
-    f, h1, h2 = (np.ascontiguousarray(sfft.irfft2(spectrum * k, s=(rows, cols))[crop],
-                                      dtype=np.float32)
-                 for k in (band, riesz_u, riesz_v))
+    padded = cv2.copyMakeBorder(img, pad, rows - h - pad, pad, cols - w - pad,
+                                cv2.BORDER_REFLECT)  # = numpy's "symmetric"
+    spectrum = cv2.dft(padded)
+    kernels = _packed_filters(rows, cols, float(p.wavelength), float(p.sigma_onf),
+                              int(p.n_scales), float(p.scale_mult))
+    f, h1, h2 = (np.ascontiguousarray(cv2.idft(cv2.mulSpectrums(spectrum, k, 0),
+                                               flags=cv2.DFT_REAL_OUTPUT | cv2.DFT_SCALE)
+                                      [pad:pad + h, pad:pad + w], dtype=np.float32)
+                 for k in kernels)
     return f, h1, h2
 
 

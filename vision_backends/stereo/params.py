@@ -181,6 +181,16 @@ class ReconParams:
     """Disparity step of the search [px]."""
     near_side_tolerance: float = 1.5
     """The search spans the dense window's disparities widened by this on both ends [px]."""
+    near_side_agreement: float = 1.0
+    """Two independent measurements must agree at a depth jump, within this [px]: an edge
+    match there is dropped when its near-side window finds a confident disparity (score ≥
+    ``near_side_min_score``) that differs from the edge match's by more, and a primitive
+    matched by its near side alone is kept only when its disparity lies this close to the
+    dense window's nearest (largest) one. On the real Motorcycle pair the edge matches at a
+    jump whose near side disagreed were 40 % within 1 px of the truth, those it confirmed
+    95 %; the near-side matches within 1 px of the dense near end 87 %, the others 66 %.
+    Where the near side has no texture (flat-coloured faces) nothing is dropped. A negative
+    value turns both checks off."""
 
 
 @dataclass(frozen=True)
@@ -279,10 +289,17 @@ class DenseParams:
     """Disparity variation allowed within one such region [px at the matching scale]."""
     pre_filter_cap: int = 63
     """Clip of SGBM's x-derivative pre-filter (OpenCV's default range 1–63)."""
-    mode: int = 0
+    mode: int = 2
     """``cv2.STEREO_SGBM_MODE_*``: 0 SGBM (single pass, 5 directions), 1 HH (8 directions,
-    O(W·H·D) memory), 2 SGBM_3WAY, 3 HH4. On the simulated pair at half scale 0 took 0.1 s,
-    3 twice that, with the same accuracy."""
+    O(W·H·D) memory), 2 SGBM_3WAY, 3 HH4. On one core, grey, the rendered 640 × 480 default
+    pair: 0 took 137 ms, 2 87 ms; both 99 % within 1 px of the true disparity, median error
+    0.23 px (0) and 0.14 px (2); on the real Motorcycle pair the same share within 1 px.
+    Earlier versions used 0; 3 takes twice as long as 0 with the same accuracy."""
+    channels: str = "luminance"
+    """What SGBM matches: ``luminance`` (one grey channel) or ``rgb`` (its cost summed over
+    the three channels). On the rendered default pair (SGBM_3WAY, one core) grey took 87 ms
+    against 127 ms in colour, with the same valid share and accuracy (99.3 / 99.2 % within
+    1 px); on the real Motorcycle pair too (within 0.4 points)."""
     pad_left: bool = False
     """Pad both images on the left by the largest disparity before matching, so that the left
     image's first ≈ f·B/z_min columns (274 of 1024 px for the rx60 rig: there only floor),
@@ -335,7 +352,8 @@ _BOOLEANS = {"true": True, "yes": True, "on": True, "1": True,
              "false": False, "no": False, "off": False, "0": False}
 
 
-_CHOICES = {"filter.channels": ("luminance", "rgb"), "idim.noise": ("sensor", "median")}
+_CHOICES = {"filter.channels": ("luminance", "rgb"), "dense.channels": ("luminance", "rgb"),
+            "idim.noise": ("sensor", "median")}
 """The valid values of the string parameters."""
 
 

@@ -84,24 +84,62 @@ class StereoResult:
     dense: DenseDepth | None = None
 
 
+def _dense_window(pl: Primitives2D, left: NDArray[np.int64], prior: tuple[NDArray, NDArray],
+                  spread: float) -> tuple[NDArray[np.bool_], NDArray, NDArray]:
+    """Whether each left primitive ``left`` sits at a depth jump (the dense disparities within
+    the prior's radius span more than ``spread`` [px]), and that window's (low, high) [px]."""
+    u, v = nearest_pixel(pl.uv[left], prior[0].shape)
+    low, high = prior[0][v, u].astype(np.float64), prior[1][v, u].astype(np.float64)
+    with np.errstate(invalid="ignore"):
+        at_jump = np.isfinite(low) & np.isfinite(high) & (high - low > spread)
+    return at_jump, low, high
+
+
 def _near_side(rect: Rectification, pl: Primitives2D, left: NDArray[np.uint8],
                right: NDArray[np.uint8], rec: Primitives3D, full: NDArray,
                prior: tuple[NDArray, NDArray], p: StereoParams) -> Primitives3D:
     """The left primitives still without a depth that sit at a depth jump, matched on their
-    near side (:mod:`~ega.vision_backends.stereo.occluding`)."""
+    near side (:mod:`~ega.vision_backends.stereo.occluding`); with ``near_side_agreement``,
+    only those that agree with the dense window's nearest disparity."""
     r = p.recon
     rest = np.setdiff1d(np.arange(len(pl)), rec.source[:, 0])
-    u, v = nearest_pixel(pl.uv[rest], full.shape)
-    low, high = prior[0][v, u].astype(np.float64), prior[1][v, u].astype(np.float64)
-    with np.errstate(invalid="ignore"):
-        at_jump = np.isfinite(low) & np.isfinite(high) & (high - low > r.dense_spread)
+    at_jump, low, high = _dense_window(pl, rest, prior, r.dense_spread)
     rest, low, high = rest[at_jump], low[at_jump], high[at_jump]
     d, score, normal = near_side_disparity(left, right, pl.uv[rest], pl.theta[rest], full,
                                            low, high, r)
     good = np.isfinite(d) & (score >= r.near_side_min_score)
+    if r.near_side_agreement >= 0:
+        with np.errstate(invalid="ignore"):
+            good &= np.abs(d - high) <= r.near_side_agreement
     return at_disparities(rect.P1, pl, rest[good], d[good], full,
                           r.near_side_offset * normal[good], rect.focal, rect.baseline,
                           p.match.z_range, r)
+
+
+def near_side_disagrees(pl: Primitives2D, left: NDArray[np.uint8], right: NDArray[np.uint8],
+                        rec: Primitives3D, matches: Matches, full: NDArray,
+                        prior: tuple[NDArray, NDArray], p: StereoParams) -> NDArray[np.bool_]:
+    """(M,) the edge matches of ``rec`` at a depth jump whose near-side window finds a
+    confident disparity more than ``recon.near_side_agreement`` [px] from the edge match's:
+    two independent measurements that disagree (all False when the check is off)."""
+    r = p.recon
+    out = np.zeros(len(rec), bool)
+    if r.near_side_agreement < 0 or len(rec) == 0:
+        return out
+    edge = np.flatnonzero(rec.source[:, 1] >= 0)
+    at_jump, low, high = _dense_window(pl, rec.source[edge, 0], prior, r.dense_spread)
+    edge, low, high = edge[at_jump], low[at_jump], high[at_jump]
+    if len(edge) == 0:
+        return out
+    ids = rec.source[edge, 0]
+    d, score, _ = near_side_disparity(left, right, pl.uv[ids], pl.theta[ids], full, low,
+                                      high, r)
+    by_left = np.full(len(pl), np.nan)
+    by_left[matches.left] = matches.disparity
+    with np.errstate(invalid="ignore"):
+        out[edge] = (score >= r.near_side_min_score) & (np.abs(d - by_left[ids])
+                                                        > r.near_side_agreement)
+    return out
 
 
 def search_depths(rect: Rectification, workspace: NDArray | None, width: int,
@@ -258,7 +296,10 @@ class StereoBackend:
                 full = dense.full_disparity(left.shape[:2])
                 with np.errstate(invalid="ignore", over="ignore"):  # ±inf where SGBM found none
                     spread = prior[1] - prior[0]
-                rec = subset(rec, ~yield_to_dense(rec, pl, full, spread, p.recon))
+                drop = yield_to_dense(rec, pl, full, spread, p.recon)
+                if p.recon.near_side:
+                    drop |= near_side_disagrees(pl, left, right, rec, matches, full, prior, p)
+                rec = subset(rec, ~drop)
                 rest = np.setdiff1d(np.arange(len(pl)), rec.source[:, 0])
                 extra = from_dense(rect.P1, pl, rest, full, spread, rect.focal,
                                    rect.baseline, p.match.z_range, p.recon)
