@@ -38,7 +38,7 @@ from ega.execution import (  # noqa: E402
     robot_world,
 )
 from ega.execution.known_grasps import rim_grasp, top_grasp  # noqa: E402
-from ega.plugins import get_plugin_manager  # noqa: E402
+from ega.plugins.manager import get_plugin_manager  # noqa: E402
 from ega.sim import Scene, load_scene  # noqa: E402
 
 OBJECTS = ["box_small", "box_medium", "block", "block_long", "can", "cup", "cup_small",

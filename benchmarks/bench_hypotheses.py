@@ -19,9 +19,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from geometry.reference import reference_similar_pairs  # noqa: E402
 
 from ega.geometry.contours import contour_relations  # noqa: E402
-from ega.hypotheses import generate  # noqa: E402
-from ega.params import RelationParams  # noqa: E402
-from ega.synthetic import random_boxes  # noqa: E402
+from ega.geometry.hypotheses import generate  # noqa: E402
+from ega.geometry.params import RelationParams  # noqa: E402
+from ega.geometry.synthetic import random_boxes  # noqa: E402
 
 
 def median_seconds(fn, repeats: int) -> float:

@@ -1,4 +1,4 @@
-"""IK benchmark: damped least squares with random or sampled restarts (:mod:`ega.reach`) vs.
+"""IK benchmark: damped least squares with random or sampled restarts (:mod:`ega.robot.reach`) vs.
 the same solver without restarts.
 
 Targets are FK poses of uniform random in-limit configurations (all reachable); every solve
@@ -15,9 +15,9 @@ import time
 
 import numpy as np
 
-from ega.ik import IKOptions
-from ega.plugins import get_plugin_manager
-from ega.reach import reach_samples
+from ega.plugins.manager import get_plugin_manager
+from ega.robot.ik import IKOptions
+from ega.robot.reach import reach_samples
 
 
 def run(kin, targets, seed, options: IKOptions, restarts: str = "random") -> dict[str, float]:

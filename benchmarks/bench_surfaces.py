@@ -26,11 +26,13 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 import numpy as np  # noqa: E402
 from scipy.ndimage import binary_dilation  # noqa: E402
 
-from ega.exploration import surfaces_of  # noqa: E402
-from ega.faces import face_points  # noqa: E402
-from ega.filters import in_box  # noqa: E402
+from ega.behaviour.exploration import surfaces_of  # noqa: E402
 from ega.geometry.contours import contour_relations  # noqa: E402
-from ega.occupancy import (  # noqa: E402
+from ega.geometry.faces import face_points  # noqa: E402
+from ega.geometry.params import RelationParams  # noqa: E402
+from ega.plugins.manager import get_plugin_manager  # noqa: E402
+from ega.robot.filters import in_box  # noqa: E402
+from ega.robot.occupancy import (  # noqa: E402
     EDGE,
     FACE,
     HIDDEN,
@@ -41,8 +43,6 @@ from ega.occupancy import (  # noqa: E402
     build_occupancy,
     region_of,
 )
-from ega.params import RelationParams  # noqa: E402
-from ega.plugins import get_plugin_manager  # noqa: E402
 
 SOURCES = (("depth", SURFACE), ("edges", EDGE), ("faces", FACE), ("hidden", HIDDEN))
 

@@ -26,14 +26,14 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 import numpy as np  # noqa: E402
 from scipy.spatial import cKDTree  # noqa: E402
 
-from ega.clearance import has_room  # noqa: E402
+from ega.behaviour.exploration import planning_filter, surfaces_of  # noqa: E402
 from ega.execution import robot_world  # noqa: E402
-from ega.exploration import planning_filter, surfaces_of  # noqa: E402
-from ega.filters import FilterParams, in_box  # noqa: E402
-from ega.grasp_sources import make_grasp_source  # noqa: E402
-from ega.params import EgaParams  # noqa: E402
-from ega.plugins import get_plugin_manager  # noqa: E402
-from ega.sim_embodiment import kinematics_at  # noqa: E402
+from ega.geometry.params import EgaParams  # noqa: E402
+from ega.grasping.grasp_sources import make_grasp_source  # noqa: E402
+from ega.plugins.manager import get_plugin_manager  # noqa: E402
+from ega.robot.clearance import has_room  # noqa: E402
+from ega.robot.filters import FilterParams, in_box  # noqa: E402
+from ega.sim.embodiment import kinematics_at  # noqa: E402
 from ega.vision_backends.stereo.params import parse_options  # noqa: E402
 from ega.vision_backends.stereo.pipeline import StereoBackend  # noqa: E402
 

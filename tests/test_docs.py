@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from ega import hookspecs
+from ega.plugins import hookspecs
 
 DOCS = Path(__file__).resolve().parents[1] / "docs"
 HOOKS = [n for n in dir(hookspecs) if n.startswith("ega_")]
@@ -26,7 +26,7 @@ def test_every_hook_is_documented_with_its_exact_signature(hook):
 def test_every_parameter_is_documented():
     from dataclasses import fields
 
-    from ega.params import EgaParams, RelationParams
+    from ega.geometry.params import EgaParams, RelationParams
 
     source = inspect.getsource(inspect.getmodule(EgaParams))
     for cls in (RelationParams, EgaParams):
@@ -36,10 +36,10 @@ def test_every_parameter_is_documented():
 
 
 def test_memory_schema_doc_is_current():
-    from ega.memory import SCHEMA
+    from ega.behaviour.memory import SCHEMA
 
     assert SCHEMA.strip() in (DOCS / "memory.md").read_text(), (
-        "docs/memory.md shows an old schema; paste ega.memory.SCHEMA into it")
+        "docs/memory.md shows an old schema; paste ega.behaviour.memory.SCHEMA into it")
 
 
 # --- the docs index and relative links ------------------------------------------------------

@@ -15,8 +15,8 @@ from click.testing import CliRunner
 
 from ega.cli import cli
 from ega.errors import InputError
+from ega.geometry.synthetic import box_top, random_boxes
 from ega.io.primitives_file import primitives_to_dict, read_primitives, write_primitives
-from ega.synthetic import box_top, random_boxes
 
 SCHEMAS = Path(__file__).resolve().parents[1] / "docs" / "schemas"
 

@@ -13,9 +13,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from ega.errors import InputError
+from ega.geometry.synthetic import box_top
 from ega.io.jsonio import MAX_BYTES
 from ega.io.primitives_file import primitives_to_dict, read_primitives
-from ega.synthetic import box_top
 
 
 @pytest.fixture
@@ -182,7 +182,7 @@ NUMBER = re.compile(r"-?\d+(\.\d+)?([eE][-+]?\d+)?")
 @given(data=st.data())
 def test_a_mutated_calibration_file_reads_or_gives_a_one_line_error(tmp_path, calibration_text,
                                                                     data):
-    from ega.io.stereo_calibration import read_stereo_calibration
+    from ega.calibration.files import read_stereo_calibration
 
     text = calibration_text
     how = data.draw(st.sampled_from(["number", "line", "truncate"]))

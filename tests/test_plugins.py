@@ -13,8 +13,8 @@ from plugin_fixtures import EMBODIMENT_PLUGIN, forget_modules, make_distribution
 
 from ega import hookimpl
 from ega.errors import DuplicateNameError, RegistrationError, UnknownNameError
-from ega.plugins import PluginManager
-from ega.registry import Registry
+from ega.plugins.manager import PluginManager
+from ega.plugins.registry import Registry
 from ega.specs import EmbodimentSpec, RankerSpec, VisionBackendSpec
 
 BROKEN_ON_IMPORT = "raise ImportError('missing dependency: libfoo')\n"
@@ -93,7 +93,7 @@ def test_plugin_that_fails_to_import_is_listed_as_broken(site):
 
 
 def test_strict_mode_raises_on_a_broken_plugin(site, monkeypatch):
-    from ega.plugins import PluginError
+    from ega.plugins.manager import PluginError
 
     make_distribution(site, "ega-broken", {"broken": BROKEN_ON_IMPORT})
     monkeypatch.setenv("EGA_STRICT_PLUGINS", "1")
@@ -315,7 +315,7 @@ def test_hook_ega_register_rankers(inproc):
 
 
 def test_every_hook_has_a_test():
-    from ega import hookspecs
+    from ega.plugins import hookspecs
 
     hooks = [n for n in dir(hookspecs) if n.startswith("ega_")]
     tests = {n for n in globals() if n.startswith("test_hook_")}

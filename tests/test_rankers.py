@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from ega.hypotheses import generate
+from ega.geometry.hypotheses import generate
+from ega.geometry.synthetic import random_boxes
+from ega.grasping.rankers import SCORE_RESOLUTION, VerticalityRanker, rank
 from ega.primitives import PrimitiveSet
-from ega.rankers import SCORE_RESOLUTION, VerticalityRanker, rank
 from ega.specs import RankingContext
-from ega.synthetic import random_boxes
 
 
 def test_rank_sorts_best_first_and_keeps_ties_in_input_order():

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from ega.antipodal import NOT_EGA, AntipodalParams, PointCloud, antipodal_grasps
+from ega.grasping.antipodal import NOT_EGA, AntipodalParams, PointCloud, antipodal_grasps
 
 
 def box_cloud(size=(0.04, 0.06, 0.04), centre=(0.45, 0.0, 0.02), step=0.004) -> PointCloud:
@@ -64,7 +64,7 @@ def test_no_pair_without_opposite_normals():
 @pytest.fixture(scope="module")
 def box_world():
     from ega.execution import robot_world
-    from ega.plugins import get_plugin_manager
+    from ega.plugins.manager import get_plugin_manager
     from ega.sim import load_scene
 
     emb = get_plugin_manager().embodiments.get("rx60_parallel").factory()
@@ -73,8 +73,8 @@ def box_world():
 
 
 def test_source_on_a_simulated_capture_gives_non_ega_hand_grasps(box_world):
-    from ega.grasp_sources import make_grasp_source
-    from ega.params import EgaParams
+    from ega.geometry.params import EgaParams
+    from ega.grasping.grasp_sources import make_grasp_source
 
     emb, world = box_world
     source = make_grasp_source("antipodal", emb, EgaParams(), seed=3)
@@ -93,7 +93,7 @@ def test_source_on_a_simulated_capture_gives_non_ega_hand_grasps(box_world):
 
 def test_unknown_grasp_source_lists_the_valid_ones():
     from ega.errors import UnknownNameError
-    from ega.grasp_sources import make_grasp_source
+    from ega.grasping.grasp_sources import make_grasp_source
 
     with pytest.raises(UnknownNameError, match="valid: antipodal, ega"):
         make_grasp_source("gpd", None, None)
@@ -101,8 +101,8 @@ def test_unknown_grasp_source_lists_the_valid_ones():
 
 def test_ega_source_takes_the_parent_choice():
     from ega.errors import EgaError
-    from ega.grasp_sources import make_grasp_source
-    from ega.params import EgaParams
+    from ega.geometry.params import EgaParams
+    from ega.grasping.grasp_sources import make_grasp_source
 
     source = make_grasp_source("ega:middle", None, EgaParams())
     assert source.ega_params.parents == "middle" and source.name == "ega:middle"
@@ -121,7 +121,7 @@ def test_ega_source_takes_the_parent_choice():
 
 
 def test_proposed_ranker_keeps_the_order():
-    from ega.plugins import make_ranker
+    from ega.plugins.manager import make_ranker
 
     scores = make_ranker("proposed").score(np.zeros(4), None)
     assert list(np.argsort(-scores, kind="stable")) == [0, 1, 2, 3]

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ega.coverage import coverage, coverage_lines, instance_names, library_name, why_left
+from ega.behaviour.coverage import coverage, coverage_lines, instance_names, library_name, why_left
 
 ZONE = np.array([[0.0, 0.4, 0.0], [0.2, 0.6, 0.3]])
 
@@ -40,7 +40,7 @@ def test_coverage_pools_rounds_most_often_left_first():
 
 
 def test_objects_heaped_in_the_drop_zone_count_as_in_it():
-    from ega.sim_embodiment import in_drop_zone
+    from ega.sim.embodiment import in_drop_zone
 
     points = np.array([[0.1, 0.5, 0.02],   # on the bin's floor
                        [0.1, 0.45, 0.16],  # on top of others, above the box's top (0.3 here)

@@ -1,4 +1,4 @@
-"""``--free-gripper``: the rx60_parallel hand on the virtual chain (ega.free_hand) builds, its
+"""``--free-gripper``: the rx60_parallel hand on the virtual chain (ega.sim.free_hand) builds, its
 models agree, it passes the cheap conformance checks, and a pile bench runs with it."""
 
 from __future__ import annotations
@@ -14,9 +14,9 @@ from ega.cli import cli
 from ega.embodiments.rx60_parallel import Rx60Parallel
 from ega.execution import robot_world
 from ega.execution.known_grasps import workspace_scene
-from ega.free_hand import FreeHand
-from ega.free_hand_models import VIRTUAL_JOINTS
-from ega.sim_embodiment import SimulatedEmbodiment
+from ega.sim.embodiment import SimulatedEmbodiment
+from ega.sim.free_hand import FreeHand
+from ega.sim.free_hand_models import VIRTUAL_JOINTS
 from ega.testing import conformance as C
 
 

@@ -7,9 +7,9 @@ import json
 import pytest
 from click.testing import CliRunner
 
+from ega.behaviour.exploration import Exploration, RunConfig
+from ega.behaviour.memory import EpisodicMemory
 from ega.cli import cli
-from ega.exploration import Exploration, RunConfig
-from ega.memory import EpisodicMemory
 from ega.report.tables import FUNNEL, LABELS, build_report
 from ega.report.text import render
 

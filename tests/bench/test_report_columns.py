@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ega.behaviour.memory import EpisodicMemory
 from ega.geometry.oppositions import Oppositions
-from ega.memory import EpisodicMemory
 from ega.report import build_report, render
 
 

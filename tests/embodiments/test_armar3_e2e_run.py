@@ -7,8 +7,8 @@ import json
 
 from click.testing import CliRunner
 
+from ega.behaviour.memory import EpisodicMemory
 from ega.cli import cli
-from ega.memory import EpisodicMemory
 
 
 def test_run_with_the_oracle_makes_and_stores_attempts(tmp_path):

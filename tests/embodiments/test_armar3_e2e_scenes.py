@@ -11,8 +11,8 @@ import pytest
 
 from ega.embodiments.armar3_hand import Armar3Hand
 from ega.sim import Placement, Scene, Workspace, library, load_scene
+from ega.sim.embodiment import kinematics_at
 from ega.sim.place_on import outside, place_on, region_of_box
-from ega.sim_embodiment import kinematics_at
 
 PRESETS = ["default", "single:cup", "single:box_small@3", "single:pan@2", "clutter:6",
            "complex-1", "complex-2", "complex-3", "complex-4", "complex-5", "pile", "pile:7",

@@ -10,9 +10,9 @@ import pytest
 
 from ega.embodiments.armar3_hand import Armar3Hand
 from ega.geometry.oppositions import elementary_grasps
+from ega.geometry.params import EgaParams
 from ega.geometry.plane import CommonPlanes
-from ega.params import EgaParams
-from ega.plugins import PluginManager
+from ega.plugins.manager import PluginManager
 from ega.specs import Embodiment
 
 from .rx60_helpers import rotation_angle

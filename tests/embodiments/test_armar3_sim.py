@@ -7,7 +7,7 @@ import pytest
 
 from ega.embodiments.armar3_hand import Armar3Hand
 from ega.sim import Placement, Scene, library
-from ega.sim_embodiment import SimulatedEmbodiment
+from ega.sim.embodiment import SimulatedEmbodiment
 
 execution = pytest.importorskip("ega.execution")
 

@@ -1,4 +1,4 @@
-"""ega.kinematics (embodiment-agnostic) exercised on the rx60_parallel URDF."""
+"""ega.robot.kinematics (embodiment-agnostic) exercised on the rx60_parallel URDF."""
 
 from __future__ import annotations
 
@@ -7,8 +7,8 @@ import pytest
 
 from ega.embodiments.rx60_parallel import Rx60Parallel
 from ega.errors import EgaError, UnknownNameError
-from ega.ik import IKOptions, wrap_towards
-from ega.kinematics import Kinematics
+from ega.robot.ik import IKOptions, wrap_towards
+from ega.robot.kinematics import Kinematics
 
 from .rx60_helpers import rotation_angle
 

@@ -10,9 +10,9 @@ import pytest
 
 from ega.embodiments.rx60_parallel import Rx60Parallel
 from ega.geometry.oppositions import OPEN, elementary_grasps
+from ega.geometry.params import EgaParams
 from ega.geometry.plane import CommonPlanes
-from ega.params import EgaParams
-from ega.plugins import PluginManager
+from ega.plugins.manager import PluginManager
 from ega.specs import Embodiment
 
 

@@ -10,9 +10,9 @@ import time
 import numpy as np
 import pytest
 
-from ega.collision import CollisionWorld
 from ega.embodiments.rx60_parallel.robot import Rx60Parallel
 from ega.embodiments.rx60_parallel.sim import RIG_LOOK_AT, RIG_POSITION, simulation_interface
+from ega.robot.collision import CollisionWorld
 
 
 @pytest.fixture(scope="module")
@@ -47,8 +47,8 @@ def test_rig_sees_the_whole_region_of_interest(robot: Rx60Parallel) -> None:
 
 
 def test_short_stereo_run_on_default_makes_an_attempt(tmp_path) -> None:
-    from ega.exploration import Exploration, RunConfig
-    from ega.memory import EpisodicMemory
+    from ega.behaviour.exploration import Exploration, RunConfig
+    from ega.behaviour.memory import EpisodicMemory
 
     t0 = time.perf_counter()
     summary = Exploration(RunConfig(embodiment="rx60_parallel", backend="stereo",

@@ -73,10 +73,10 @@ def test_hypotheses_are_realised_on_the_embodiment():
     # the hand's grasp depth reaches the generator: every EGA 1 also drawn back twice
     from dataclasses import replace
 
-    from ega.hypotheses import generate
+    from ega.geometry.hypotheses import generate
+    from ega.geometry.params import EgaParams
     from ega.io.primitives_file import read_primitives
-    from ega.params import EgaParams
-    from ega.plugins import get_plugin_manager
+    from ega.plugins.manager import get_plugin_manager
 
     caps = get_plugin_manager().embodiments.get("rx60_parallel").factory().capabilities
     deep = generate(read_primitives(EXAMPLE),

@@ -8,13 +8,13 @@ import mujoco
 import numpy as np
 import pytest
 
+from ega.behaviour.exploration import surfaces_of
 from ega.embodiments.armar3_hand import Armar3Hand
 from ega.execution import robot_world
 from ega.execution.robot import BIN_HEIGHT, drop_bin
-from ega.exploration import surfaces_of
 from ega.sim import Placement, Scene, library
 from ega.sim.builder import bin_wall_names
-from ega.sim_embodiment import in_drop_zone
+from ega.sim.embodiment import in_drop_zone
 
 
 def test_an_empty_zone_has_no_bin():

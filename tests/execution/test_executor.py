@@ -58,8 +58,8 @@ def test_the_carry_crosses_above_the_drop_pose(rx60, world_with):
 
 
 def test_the_crossing_clears_the_highest_seen_point_by_what_hangs_below_the_hand():
-    from ega.collision import SurfaceBox, support_height
     from ega.execution.executor import crossing_height, crossing_stops
+    from ega.robot.collision import SurfaceBox, support_height
 
     table = SurfaceBox((0.5, 0.0, 0.425), (0.8, 1.2, 0.85))  # top at 0.85 m
     assert support_height([table], (0.5, 0.2, 0.97)) == pytest.approx(0.85)
@@ -264,8 +264,8 @@ def test_an_arm_beside_a_torso_rises_in_joint_space_where_a_straight_line_cannot
     the TCP never going down and staying near the vertical."""
     from ega.execution import robot_world
     from ega.execution.executor import RISE_DRIFT
-    from ega.execution.trajectory import cartesian_path
-    from ega.plugins import get_plugin_manager
+    from ega.plugins.manager import get_plugin_manager
+    from ega.robot.trajectory import cartesian_path
     from ega.sim.scene import Scene
 
     armar = get_plugin_manager().embodiments.get("armar3").factory()

@@ -7,7 +7,7 @@ import sys
 
 import pytest
 
-from ega.plugins import get_plugin_manager
+from ega.plugins.manager import get_plugin_manager
 
 
 def _pytest(tmp_path, *args: str) -> subprocess.CompletedProcess:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ega.execution.trajectory import (
+from ega.robot.trajectory import (
     MotionLimits,
     cartesian_path,
     peak_speeds,

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ega.exploration import RunConfig, _given_up, _similar_to
+from ega.behaviour.exploration import RunConfig, _given_up, _similar_to
 from ega.geometry.oppositions import Oppositions
 
 

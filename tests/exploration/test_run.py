@@ -13,9 +13,9 @@ import time
 import pytest
 from click.testing import CliRunner
 
+from ega.behaviour.exploration import Exploration, RunConfig
+from ega.behaviour.memory import EpisodicMemory
 from ega.cli import cli
-from ega.exploration import Exploration, RunConfig
-from ega.memory import EpisodicMemory
 
 EMBODIMENT = "rx60_parallel"
 
@@ -200,7 +200,7 @@ def test_resume_refuses_a_scene_file_whose_objects_changed(tmp_path, monkeypatch
 def test_a_ranker_that_breaks_its_contract_ends_the_run_in_one_line(tmp_path):
     from ega import hookimpl
     from ega.errors import EgaError
-    from ega.plugins import get_plugin_manager
+    from ega.plugins.manager import get_plugin_manager
     from ega.specs import RankerSpec
 
     class OneScore:
@@ -246,8 +246,8 @@ def test_a_diverging_attempt_does_not_end_the_run(tmp_path, monkeypatch):
 
 
 def test_planner_timeouts_and_no_ik_are_counted_not_fatal(tmp_path, monkeypatch):
-    from ega import filters
-    from ega.planning import PlanResult
+    from ega.robot import filters
+    from ega.robot.planning import PlanResult
 
     monkeypatch.setattr(filters, "plan_path",
                         lambda *a, **k: PlanResult(None, 0.0, "no path within 0.00 s"))

@@ -6,7 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ega.carry import (
+from ega.plugins.manager import get_plugin_manager
+from ega.robot.carry import (
     DROP_AIM_MAX,
     HELD_LIFT,
     CarryScene,
@@ -17,10 +18,9 @@ from ega.carry import (
     tilt_within,
     without_held,
 )
-from ega.collision import FLOOR, CollisionWorld
-from ega.kinematics import Kinematics
-from ega.planning import PlannerOptions
-from ega.plugins import get_plugin_manager
+from ega.robot.collision import FLOOR, CollisionWorld
+from ega.robot.kinematics import Kinematics
+from ega.robot.planning import PlannerOptions
 
 
 @pytest.fixture(scope="module")
@@ -122,7 +122,7 @@ def test_pairs_touching_where_the_carry_starts_are_ignored_and_the_rest_still_co
 
 
 def test_cells_the_robot_touches_are_taken_off(robot, kin):
-    from ega.collision import off_robot
+    from ega.robot.collision import off_robot
 
     q = kin.ik(down(0.45, 0.0, 0.20), seed=robot.home, max_attempts=6).q
     tcp = kin.fk(q)[:3, 3]

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from ega.faces import face_points
 from ega.geometry.contours import contour_relations
-from ega.occupancy import FACE, FREE, OccupancyParams, build_occupancy
-from ega.params import RelationParams
-from ega.synthetic import EdgeSceneBuilder, box_top
+from ega.geometry.faces import face_points
+from ega.geometry.params import RelationParams
+from ega.geometry.synthetic import EdgeSceneBuilder, box_top
+from ega.robot.occupancy import FACE, FREE, OccupancyParams, build_occupancy
 
 RED, GREY = (0.8, 0.1, 0.1), (0.5, 0.5, 0.5)
 

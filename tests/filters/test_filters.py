@@ -7,8 +7,10 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from ega.collision import FLOOR, CollisionWorld
-from ega.filters import (
+from ega.geometry.oppositions import CLOSE, Oppositions
+from ega.plugins.manager import get_plugin_manager
+from ega.robot.collision import FLOOR, CollisionWorld
+from ega.robot.filters import (
     ACCEPTED,
     NOT_EVALUATED,
     OUTSIDE_ROI,
@@ -18,10 +20,8 @@ from ega.filters import (
     GraspFilter,
     approach_pose,
 )
-from ega.geometry.oppositions import CLOSE, Oppositions
-from ega.kinematics import Kinematics
-from ega.planning import PlannerOptions, plan_path
-from ega.plugins import get_plugin_manager
+from ega.robot.kinematics import Kinematics
+from ega.robot.planning import PlannerOptions, plan_path
 
 
 @pytest.fixture(scope="module")

@@ -7,9 +7,10 @@ import numpy as np
 import pytest
 
 from ega.camera import CameraModel
-from ega.clearance import has_room
 from ega.geometry.oppositions import CLOSE, OPEN, Oppositions
-from ega.occupancy import (
+from ega.primitives import PrimitiveSet
+from ega.robot.clearance import has_room
+from ega.robot.occupancy import (
     EDGE,
     FREE,
     HIDDEN,
@@ -20,7 +21,6 @@ from ega.occupancy import (
     Support,
     build_occupancy,
 )
-from ega.primitives import PrimitiveSet
 from ega.surfaces import SeenSurface, decode_depth, encode_depth
 
 W, H, F = 320, 240, 300.0
@@ -191,7 +191,7 @@ def test_ega4_lower_finger_needs_space_seen_free(grid):
 
 
 def test_the_funnel_names_every_rejecting_filter_in_order():
-    from ega.filters import FilterResult
+    from ega.robot.filters import FilterResult
     from ega.timing import StageTimer
 
     verdict = np.array(["outside_roi"] * 3 + ["no_room"] * 2 + ["accepted"])
@@ -213,8 +213,8 @@ def test_ega1_across_a_rims_chord_puts_its_jaws_on_the_rim(grid):
     """A 62 mm chord of the 80 mm cup's rim in a 68 mm opening: beside the chord's ends the
     rim reaches 37 mm out, into the jaws. The voxels there lie within the contact exemption of
     the rim's own contour; the measured surface points at full resolution do not."""
-    from ega.clearance import jaws_clear
-    from ega.occupancy import OccupancyMap
+    from ega.robot.clearance import jaws_clear
+    from ega.robot.occupancy import OccupancyMap
 
     cx, cy, r, ch, _ = CUP
     d_p = 0.062

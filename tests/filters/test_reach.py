@@ -1,4 +1,4 @@
-"""ega.reach: sampled reach as IK restarts (fast "unreachable", restarts that converge)."""
+"""ega.robot.reach: sampled reach as IK restarts (fast "unreachable", restarts that converge)."""
 
 from __future__ import annotations
 
@@ -8,8 +8,8 @@ import pytest
 from ega.embodiments.armar3_hand import Armar3Hand
 from ega.embodiments.rx60_parallel import Rx60Parallel
 from ega.errors import UnknownNameError
-from ega.kinematics import Kinematics
-from ega.reach import ReachSamples, reach_samples
+from ega.robot.kinematics import Kinematics
+from ega.robot.reach import ReachSamples, reach_samples
 
 
 def _angle(Ra: np.ndarray, Rb: np.ndarray) -> float:

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from ega.geometry.contours import contour_spacing
-from ega.params import RelationParams
+from ega.geometry.params import RelationParams
 from ega.primitives import PrimitiveSet
 
 

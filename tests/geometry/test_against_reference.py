@@ -5,8 +5,8 @@ from __future__ import annotations
 import pytest
 
 from ega.geometry.contours import contour_relations
-from ega.params import RelationParams
-from ega.synthetic import random_boxes
+from ega.geometry.params import RelationParams
+from ega.geometry.synthetic import random_boxes
 
 from .reference import reference_similar_pairs
 

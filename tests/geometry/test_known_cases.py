@@ -8,13 +8,13 @@ import numpy as np
 import pytest
 
 from ega.geometry.contours import contour_relations, parent_primitives
+from ega.geometry.hypotheses import generate
 from ega.geometry.oppositions import CLOSE, OPEN
+from ega.geometry.params import EgaParams, RelationParams
 from ega.geometry.plane import common_planes
 from ega.geometry.relations import coc, cop
-from ega.hypotheses import generate
-from ega.params import EgaParams, RelationParams
+from ega.geometry.synthetic import EdgeSceneBuilder, box_top
 from ega.primitives import PrimitiveSet
-from ega.synthetic import EdgeSceneBuilder, box_top
 
 RED, BLUE, GREY = (0.8, 0.1, 0.1), (0.1, 0.2, 0.9), (0.5, 0.5, 0.5)
 

@@ -6,11 +6,11 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from ega.geometry.hypotheses import generate
 from ega.geometry.oppositions import Oppositions
-from ega.hypotheses import generate
-from ega.params import EgaParams
+from ega.geometry.params import EgaParams
+from ega.geometry.synthetic import random_boxes
 from ega.primitives import PrimitiveSet
-from ega.synthetic import random_boxes
 
 
 def assert_frames_valid(grasps: Oppositions) -> None:

@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 
 from ega.camera import CameraModel
-from ega.hypotheses import generate
-from ega.params import EgaParams
+from ega.geometry.hypotheses import generate
+from ega.geometry.params import EgaParams
+from ega.geometry.synthetic import EdgeSceneBuilder
 from ega.surfaces import SeenSurface
-from ega.synthetic import EdgeSceneBuilder
 
 R = 0.015  # bar radius [m]; the axis along world y at height R
 HALF = 0.05  # half the bar's length [m]

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from ega.geometry.contours import contour_relations
+from ega.geometry.params import RelationParams
 from ega.geometry.relations import cop, coplanar, coplanarity_angle, coplanarity_sigma
-from ega.params import RelationParams
 from ega.primitives import PrimitiveSet
 
 CAMERA = np.array([0.0, 0.0, 1.0])

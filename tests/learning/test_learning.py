@@ -8,14 +8,14 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
+from ega.behaviour.memory import EpisodicMemory
 from ega.cli import cli
 from ega.errors import EgaError
-from ega.features import grasp_features
 from ega.geometry.oppositions import CLOSE, Oppositions
 from ega.learning.evaluation import Dataset, NotEnoughData, evaluate
+from ega.learning.features import grasp_features
 from ega.learning.ranker import parse
 from ega.learning.rbf import RBFNetwork, train
-from ega.memory import EpisodicMemory
 from ega.specs import RankingContext
 
 CAMERA = np.array([1.0, 0.0, 1.0])
@@ -124,7 +124,7 @@ def test_learned_ranker_scores_and_explores(tmp_path):
 
 
 def test_learned_ranker_is_a_registered_plugin():
-    from ega.plugins import get_plugin_manager
+    from ega.plugins.manager import get_plugin_manager
 
     assert get_plugin_manager().rankers.provider_of("learned") == "learned"
 

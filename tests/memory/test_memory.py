@@ -14,12 +14,12 @@ import time
 import numpy as np
 import pytest
 
+from ega.behaviour.memory import EpisodicMemory
 from ega.errors import InputError
-from ega.features import grasp_features
-from ega.hypotheses import generate
-from ega.memory import EpisodicMemory
-from ega.params import EgaParams
-from ega.synthetic import box_top
+from ega.geometry.hypotheses import generate
+from ega.geometry.params import EgaParams
+from ega.geometry.synthetic import box_top
+from ega.learning.features import grasp_features
 
 RUN = dict(embodiment="bot", backend="oracle", ranker="verticality", scene="default", seed=3,
            attempt_budget=10, config={"attempts": 10}, versions={"ega": "test"})
@@ -103,7 +103,7 @@ WRITER = textwrap.dedent("""
     import sys, time
     sys.path.insert(0, {tests!r})
     from memory.test_memory import RUN, stored_capture
-    from ega.memory import EpisodicMemory
+    from ega.behaviour.memory import EpisodicMemory
     memory = EpisodicMemory({path!r})
     run = memory.start_run(**RUN)
     _, ids = stored_capture(memory, run)

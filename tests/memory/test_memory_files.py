@@ -11,9 +11,9 @@ import sys
 import pytest
 from click.testing import CliRunner
 
+from ega.behaviour.memory import EpisodicMemory
 from ega.cli import cli
 from ega.errors import InputError
-from ega.memory import EpisodicMemory
 
 RUN = dict(embodiment="bot", backend="oracle", ranker="verticality", scene="default", seed=3,
            attempt_budget=10, config={"attempts": 10}, versions={"ega": "test"})
@@ -97,8 +97,9 @@ def test_a_second_writer_is_refused_while_the_first_holds_the_memory(tmp_path):
     path = tmp_path / "m.db"
     with EpisodicMemory(path):
         # another process (a second `ega run --resume` on the same file)
-        code = ("import sys; from ega.memory import EpisodicMemory; from ega.errors import "
-                "InputError\ntry:\n    EpisodicMemory(sys.argv[1])\nexcept InputError as e:\n"
+        code = ("import sys; from ega.behaviour.memory import EpisodicMemory; "
+                "from ega.errors import InputError\ntry:\n    EpisodicMemory(sys.argv[1])\n"
+                "except InputError as e:\n"
                 "    print(e); sys.exit(3)")
         other = subprocess.run([sys.executable, "-c", code, str(path)], capture_output=True,
                                text=True)

@@ -11,7 +11,7 @@ from click.testing import CliRunner
 
 from ega.cli import cli
 from ega.errors import EgaError, InputError
-from ega.plugins import get_plugin_manager
+from ega.plugins.manager import get_plugin_manager
 from ega.specs import Capture
 from ega.vision_backends.oracle import OracleParams, make_backend
 from ega.vision_backends.oracle.backend import OracleBackend

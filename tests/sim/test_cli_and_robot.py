@@ -52,7 +52,7 @@ def test_scene_render_writes_everything(tmp_path):
         assert not fs.getNode(name).empty(), name
     assert int(fs.getNode("image_width").real()) == 640
     fs.release()
-    reader = pytest.importorskip("ega.io.stereo_calibration")
+    reader = pytest.importorskip("ega.calibration.files")
     calib = reader.read_stereo_calibration(out / "stereo.yml")
     expected = load_scene("single:mug").rig.calibration()
     for a, b in ((calib.left, expected.left), (calib.right, expected.right)):

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from ega.execution.robot import objects_on_robot, objects_outside, placement_region, robot_world
-from ega.plugins import get_plugin_manager
+from ega.plugins.manager import get_plugin_manager
 from ega.sim.placing import PILE_MAX_HEIGHT
 
 

@@ -96,14 +96,15 @@ def test_hypotheses_agree_with_the_oracle(default_run) -> None:
     ones on horizontal rims and box tops, which edge stereo barely reconstructs.
 
     The oracle has about 80 top-down grasps here, all with R_S = 1 up to rounding: its top 20
-    are the first 20 of them in generation order (ties, :data:`ega.rankers.SCORE_RESOLUTION`),
+    are the first 20 of them in generation order (ties,
+    :data:`ega.grasping.rankers.SCORE_RESOLUTION`),
     the same with every MuJoCo version. Ranked on the raw scores, the 1e-15 residues of the
     settled poses' tilts chose them instead: 3 of 20 matched with MuJoCo 4.0.1, 0 with 4.1.0.
 
     With the default facing parents (three per pair) the stereo top 20 agree more (18 of 20)
     and the reverse is 0 of 20: the oracle's first 20 ties are then three places on each of
     fewer pairs. The reverse is checked on the paper's parents, one per pair."""
-    from ega.params import EgaParams
+    from ega.geometry.params import EgaParams
 
     _, prims, _, oracle = default_run
     ag = primitive_agreement(prims, oracle)

@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from ega.calibration import calibrate_stereo
+from ega.calibration.board import calibrate_stereo
+from ega.calibration.files import read_stereo_calibration
 from ega.cli import cli
-from ega.io.stereo_calibration import read_stereo_calibration
 
 from . import boards
 

@@ -11,10 +11,10 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
+from ega.calibration.files import read_stereo_calibration, write_stereo_calibration
 from ega.cli import cli
 from ega.errors import InputError
 from ega.io.images import read_stereo_capture
-from ega.io.stereo_calibration import read_stereo_calibration, write_stereo_calibration
 
 from .synthetic import render, rig, tilted_quad
 

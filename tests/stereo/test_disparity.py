@@ -1,4 +1,4 @@
-"""Edge primitives against a true disparity map (``ega.disparity``, ``ega perceive
+"""Edge primitives against a true disparity map (``ega.calibration.disparity``, ``ega perceive
 --truth-disparity``), and what the grain texture gives the dense matcher."""
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from ega.disparity import errors_at, read_disparity
+from ega.calibration.disparity import errors_at, read_disparity
 from ega.errors import InputError
 
 
@@ -61,7 +61,7 @@ sim = pytest.importorskip("ega.sim")
 @pytest.fixture(scope="module")
 def rendered_pairs(tmp_path_factory) -> dict[str, object]:
     """The default scene rendered textured and flat, with its exact disparity f·B/z."""
-    from ega.io.stereo_calibration import write_stereo_calibration
+    from ega.calibration.files import write_stereo_calibration
 
     out = {}
     for look in ("textured", "flat"):
@@ -109,7 +109,7 @@ def test_sensor_noise_threshold_does_not_flood_flat_images(rendered_pairs) -> No
     """On flat colours, noiseless and with σ = 3 grey levels of noise added, the sensor-noise
     threshold gives about as many primitives as the median-amplitude model (measured: 203 and
     202 noiseless, 217 and 192 with the noise; 3×3 within 1 px 93.6 % and 89.4 %)."""
-    from ega.disparity import primitive_disparity_errors
+    from ega.calibration.disparity import primitive_disparity_errors
     from ega.io.images import read_stereo_capture
     from ega.vision_backends.stereo.pipeline import StereoBackend
 
@@ -175,7 +175,7 @@ def test_dense_depth_fills_in_the_edges_the_matcher_leaves(rendered_pairs) -> No
     """Edges near the rows (which the edge matcher cannot match) and unresolved rivals take
     the dense depth: more primitives at the same accuracy (measured on the textured default
     scene: 124 → 154 primitives; 3×3 within 1 px 97.6 → 98.1 %)."""
-    from ega.disparity import primitive_disparity_errors
+    from ega.calibration.disparity import primitive_disparity_errors
     from ega.io.images import read_stereo_capture
     from ega.vision_backends.stereo.params import parse_options
     from ega.vision_backends.stereo.pipeline import StereoBackend
@@ -225,7 +225,7 @@ def test_edge_matches_near_the_rows_yield_to_an_unambiguous_dense_depth() -> Non
 def test_near_row_edges_on_the_dense_depth_are_more_accurate(rendered_pairs) -> None:
     """Measured on the textured default scene (docs/stereo.md): the same 897 primitives,
     within 1 px 92.4 → 93.9 %, median 0.18 → 0.17 px."""
-    from ega.disparity import primitive_disparity_errors
+    from ega.calibration.disparity import primitive_disparity_errors
     from ega.io.images import read_stereo_capture
     from ega.vision_backends.stereo.pipeline import StereoBackend
 

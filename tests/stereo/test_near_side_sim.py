@@ -23,7 +23,7 @@ from ega.vision_backends.stereo.pipeline import StereoBackend  # noqa: E402
 def capture():
     """The default scene as the rx60_parallel sees it (its rig, 1024 × 768)."""
     from ega.execution import robot_world
-    from ega.plugins import get_plugin_manager
+    from ega.plugins.manager import get_plugin_manager
 
     embodiment = get_plugin_manager().embodiments.get("rx60_parallel").factory()
     try:

@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
+from ega.calibration.files import write_stereo_calibration
 from ega.cli import cli
 from ega.io.primitives_file import read_primitives
-from ega.io.stereo_calibration import write_stereo_calibration
 
 from .synthetic import render, rig, tilted_quad
 

@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
+from ega.calibration.files import read_stereo_calibration, write_stereo_calibration
 from ega.cli import cli
-from ega.io.stereo_calibration import read_stereo_calibration, write_stereo_calibration
 
 pytest.importorskip("skimage.data")
 SCRIPT = Path(__file__).resolve().parents[2] / "benchmarks" / "real_pair.py"

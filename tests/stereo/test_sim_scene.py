@@ -90,7 +90,7 @@ def test_depth_agrees_with_ground_truth(scene_run) -> None:
 
 
 def test_backend_is_registered() -> None:
-    from ega.plugins import get_plugin_manager, reset_plugin_manager
+    from ega.plugins.manager import get_plugin_manager, reset_plugin_manager
 
     reset_plugin_manager()
     spec = get_plugin_manager().vision_backends.get("stereo")

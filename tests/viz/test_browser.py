@@ -9,7 +9,7 @@ import cv2
 import numpy as np
 import pytest
 
-from ega.plugins import get_plugin_manager
+from ega.plugins.manager import get_plugin_manager
 from ega.viz import RunViewer
 from ega.viz.browser import find_chromium, screenshot
 
@@ -20,7 +20,7 @@ pytestmark = pytest.mark.skipif(
 
 @pytest.fixture(scope="module")
 def viewer():
-    from ega.hypotheses import generate
+    from ega.geometry.hypotheses import generate
     from ega.sim import build_world, load_scene
 
     world = build_world(load_scene("default"))  # red cup and can, green box, blue bowl

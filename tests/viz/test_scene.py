@@ -7,10 +7,10 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from ega.filters import VERDICTS
 from ega.geometry.oppositions import CLOSE, Oppositions
-from ega.plugins import get_plugin_manager
+from ega.plugins.manager import get_plugin_manager
 from ega.primitives import PrimitiveSet
+from ega.robot.filters import VERDICTS
 from ega.viz import RobotVisual, RunViewer, SceneRecording, scene, shapes
 from ega.viz.colors import EGA_COLORS, OUTCOME_COLORS, VERDICT_COLORS
 
@@ -156,7 +156,7 @@ def test_run_viewer_capture_and_attempt(world, prims, robot) -> None:
 
 
 def test_surface_and_occupancy_are_drawn_as_coloured_points() -> None:
-    from ega.occupancy import EDGE, HIDDEN, SURFACE, OccupancyMap
+    from ega.robot.occupancy import EDGE, HIDDEN, SURFACE, OccupancyMap
 
     state = np.zeros((4, 4, 4), np.uint8)
     state[0, 0, 0], state[1, 1, 1], state[2, 2, 2] = SURFACE, EDGE, HIDDEN

@@ -11,8 +11,8 @@ import umsgpack
 from click.testing import CliRunner
 
 from ega.cli import cli
+from ega.geometry.synthetic import box_top
 from ega.io.primitives_file import write_primitives
-from ega.synthetic import box_top
 from ega.viz.colors import VERDICT_COLORS
 
 

@@ -12,7 +12,7 @@ Importing this module is cheap (no Pinocchio, no MuJoCo, no file access).
 from __future__ import annotations
 
 from ega import hookimpl
-from ega.registry import Registry
+from ega.plugins.registry import Registry
 from ega.specs import EmbodimentSpec
 
 from ega_panda.robot import CAPABILITIES, NAME, SUMMARY, Panda

@@ -1,4 +1,4 @@
-"""Pinocchio kinematics of the Panda: :class:`ega.kinematics.Kinematics` on the derived URDF,
+"""Pinocchio kinematics of the Panda: :class:`ega.robot.kinematics.Kinematics` on the derived URDF,
 with the SRDF's ``disable_collisions`` pairs left out of the self-collision check.
 
 The core registers every pair of collision geometries on non-adjacent joints. On the Panda some
@@ -12,13 +12,13 @@ from __future__ import annotations
 from functools import cached_property
 
 import pinocchio as pin
-from ega.kinematics import Kinematics
+from ega.robot.kinematics import Kinematics
 
 from ega_panda.model import disabled_collision_pairs
 
 
 class PandaKinematics(Kinematics):
-    """:class:`~ega.kinematics.Kinematics` whose self-collision pairs follow the SRDF."""
+    """:class:`~ega.robot.kinematics.Kinematics` whose self-collision pairs follow the SRDF."""
 
     @cached_property
     def collision_model(self) -> pin.GeometryModel:

@@ -21,7 +21,7 @@ from numpy.typing import NDArray
 from ega_panda import params as P
 
 if TYPE_CHECKING:
-    from ega.sim_embodiment import SimulationInterface
+    from ega.sim.embodiment import SimulationInterface
 
     from ega_panda.kinematics import PandaKinematics
 
@@ -48,7 +48,7 @@ WORKSPACE = np.array([[0.30, -0.20, 0.0], [0.60, 0.20, 0.20]])
 
 @dataclass(eq=False)
 class Panda:
-    """The Panda embodiment (satisfies :class:`ega.sim_embodiment.SimulatedEmbodiment`).
+    """The Panda embodiment (satisfies :class:`ega.sim.embodiment.SimulatedEmbodiment`).
 
     Attributes:
         name: ``"panda"``.
@@ -113,7 +113,7 @@ class Panda:
         return self._by_aperture[key]
 
     def simulation(self) -> SimulationInterface:
-        """The robot in MuJoCo (:class:`ega.sim_embodiment.SimulationInterface`): attached at
+        """The robot in MuJoCo (:class:`ega.sim.embodiment.SimulationInterface`): attached at
         ``base_pose`` with prefix ``panda/``, at home with the fingers open; the two fingers as
         virtual fingers; the wrist F/T sensor; the drop zone; the world's default stereo rig."""
         from ega_panda.sim import simulation_interface
@@ -127,6 +127,6 @@ class Panda:
         inside-out (EGA 2) oppositions whose parents lie farther apart than the 80 mm opening;
         clips the apertures to [0, 0.08] m. ``source`` keeps the index of the core opposition.
         """
-        from ega.virtual_fingers import parallel_gripper_grasps
+        from ega.grasping.virtual_fingers import parallel_gripper_grasps
 
         return parallel_gripper_grasps(oppositions, self.capabilities)

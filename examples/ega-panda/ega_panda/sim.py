@@ -15,7 +15,7 @@ from functools import lru_cache
 from typing import TYPE_CHECKING
 
 import numpy as np
-from ega.sim_embodiment import HandInterface, SimulationInterface
+from ega.sim.embodiment import HandInterface, SimulationInterface
 from numpy.typing import NDArray
 
 from ega_panda import mjcf

@@ -13,7 +13,7 @@ import sys
 
 import numpy as np
 import pytest
-from ega.plugins import PluginManager
+from ega.plugins.manager import PluginManager
 from ega.specs import Embodiment
 
 from ega_panda import params as P

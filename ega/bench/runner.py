@@ -1,0 +1,143 @@
+"""Run a bench: every round in a fresh ``spawn`` process, W at a time, and merge the summaries.
+
+Each round runs in its own process even when ``workers`` is 1 (a pool with
+``maxtasksperchild=1``): OMPL's random generator can be seeded only once per process, so a
+process that planned before would plan differently. A round depends on nothing but its
+:class:`~ega.bench.protocols.Round`, so a bench gives the same attempts with any number of
+workers (only the timings differ).
+"""
+
+from __future__ import annotations
+
+import json
+import multiprocessing
+import time
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+from ega.bench.protocols import Round
+
+OUTCOMES = ("successful", "unstable", "unsuccessful", "collision", "aborted")
+
+
+def run_round(job: Round) -> dict[str, Any]:
+    """Run one round (in the calling process) into a fresh memory file; its ``ega.run/1``
+    summary with the round's fields added."""
+    from ega.behaviour.exploration import Exploration, RunConfig
+
+    memory = Path(job.memory)
+    memory.parent.mkdir(parents=True, exist_ok=True)
+    for suffix in ("", "-wal", "-shm"):
+        Path(str(memory) + suffix).unlink(missing_ok=True)
+    config = RunConfig(embodiment=job.embodiment, scene=job.scene, attempts=job.attempts,
+                       seed=job.seed, backend=job.backend, ranker=job.ranker,
+                       memory=str(memory), grasp_source=job.grasp_source,
+                       max_failures=job.max_failures, free_gripper=job.free_gripper,
+                       planning_world=job.planning_world, look=job.look)
+    summary = Exploration(config).run().to_json()
+    summary.update({"round": job.index, "number": job.number, "variant": job.variant,
+                    "protocol": job.protocol})
+    return summary
+
+
+def _failed(job: Round, exc: BaseException) -> dict[str, Any]:
+    return {"round": job.index, "number": job.number, "variant": job.variant,
+            "protocol": job.protocol, "scene": job.scene, "seed": job.seed,
+            "memory": job.memory, "error": f"{type(exc).__name__}: {exc}".splitlines()[0],
+            "attempts": 0, "outcomes": {k: 0 for k in OUTCOMES}, "objects": 0, "removed": 0,
+            "truth": {"lifted": 0}, "seconds": {"total": 0.0}}
+
+
+def _guarded(job: Round) -> dict[str, Any]:
+    try:
+        return run_round(job)
+    except Exception as exc:  # one broken round must not lose the others
+        return _failed(job, exc)
+
+
+def run_rounds(jobs: Sequence[Round], workers: int = 1,
+               progress: Callable[[dict[str, Any], int, int], None] | None = None
+               ) -> list[dict[str, Any]]:
+    """Run ``jobs`` in fresh processes, ``workers`` at a time; summaries in job order.
+    ``progress(summary, done, total)`` is called as each round finishes."""
+    ctx = multiprocessing.get_context("spawn")
+    results: list[dict[str, Any]] = []
+    with ctx.Pool(processes=max(1, min(workers, len(jobs))), maxtasksperchild=1) as pool:
+        for done, summary in enumerate(pool.imap_unordered(_guarded, jobs, chunksize=1), 1):
+            results.append(summary)
+            if progress is not None:
+                progress(summary, done, len(jobs))
+    return sorted(results, key=lambda s: s["round"])
+
+
+def wilson(successes: int, trials: int, z: float = 1.959964) -> tuple[float, float]:
+    """The Wilson score interval of a proportion (95 % by default); (0, 1) for no trials."""
+    if trials <= 0:
+        return 0.0, 1.0
+    p = successes / trials
+    denom = 1.0 + z * z / trials
+    centre = (p + z * z / (2 * trials)) / denom
+    half = z * (p * (1 - p) / trials + z * z / (4 * trials * trials)) ** 0.5 / denom
+    return max(0.0, centre - half), min(1.0, centre + half)
+
+
+def metrics(rounds: Sequence[dict[str, Any]]) -> dict[str, Any]:
+    """Pooled numbers of some rounds.
+
+    ``rounds`` counts the rounds that ran (``errors`` those that failed, with no attempts);
+    ``gsr`` = ground-truth successes (an object held after the lift) / attempts;
+    ``gsr_sensed`` = sensed *successful* / attempts; ``dr`` = objects removed to the drop zone
+    / objects placed; each with its 95 % Wilson interval (``*_ci``: pooled attempts or objects
+    taken as independent trials); ``attempts_per_min`` = attempts / summed round wall time × 60
+    (one process's throughput).
+    """
+    from ega.behaviour.coverage import coverage
+
+    attempts = sum(r["attempts"] for r in rounds)
+    outcomes = {k: sum(r["outcomes"].get(k, 0) for r in rounds) for k in OUTCOMES}
+    lifted = sum(r["truth"]["lifted"] for r in rounds)
+    placed = sum(r["objects"] for r in rounds)
+    removed = sum(r["removed"] for r in rounds)
+    wall = sum(r["seconds"]["total"] for r in rounds)
+    failed = sum("error" in r for r in rounds)
+    return {"rounds": len(rounds) - failed, "attempts": attempts, "outcomes": outcomes,
+            "lifted": lifted, "placed": placed, "removed": removed,
+            "gsr": lifted / attempts if attempts else 0.0,
+            "gsr_sensed": outcomes["successful"] / attempts if attempts else 0.0,
+            "dr": removed / placed if placed else 0.0,
+            "gsr_ci": list(wilson(lifted, attempts)),
+            "gsr_sensed_ci": list(wilson(outcomes["successful"], attempts)),
+            "dr_ci": list(wilson(removed, placed)),
+            "collision_rate": outcomes["collision"] / attempts if attempts else 0.0,
+            "seconds": wall, "attempts_per_min": 60.0 * attempts / wall if wall else 0.0,
+            "errors": failed, "coverage": coverage(rounds)}
+
+
+def run_bench(jobs: Sequence[Round], *, workers: int = 1, out: str | Path = "ega-bench",
+              progress: Callable[[dict[str, Any], int, int], None] | None = None
+              ) -> dict[str, Any]:
+    """Run the rounds and merge them into the ``ega.bench/1`` document (also written to
+    ``<out>/<protocol>/bench.json``)."""
+    if not jobs:
+        from ega.errors import EgaError
+
+        raise EgaError("the bench has no rounds")
+    t0 = time.perf_counter()
+    rounds = run_rounds(jobs, workers, progress)
+    wall = time.perf_counter() - t0
+    variants = list(dict.fromkeys(j.variant for j in jobs))
+    first = jobs[0]
+    doc = {
+        "format": "ega.bench/1", "protocol": first.protocol, "embodiment": first.embodiment,
+        "backend": first.backend, "free_gripper": first.free_gripper, "look": first.look,
+        "workers": workers,
+        "wall": wall,
+        "variants": {v: metrics([r for r in rounds if r["variant"] == v]) for v in variants},
+        "rounds": rounds,
+    }
+    path = Path(out) / first.protocol / "bench.json"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(doc, indent=1) + "\n", encoding="utf-8")
+    doc["file"] = str(path)
+    return doc

@@ -1,0 +1,199 @@
+"""``ega bench PROTOCOL --embodiment NAME``: run a benchmark protocol, print GSR/DR/outcomes."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import click
+
+from ega.bench.protocols import VARIANTS as VARIANT_NAMES
+from ega.cli.base import LOOK_CHOICES, echo_json
+
+OUTCOMES = ("successful", "unstable", "unsuccessful", "collision", "aborted")
+
+
+def _progress(summary: dict[str, Any], done: int, total: int) -> None:
+    o = summary["outcomes"]
+    what = summary.get("error") or (f"{summary['attempts']} attempts, {o['successful']} "
+                                    f"successful, removed {summary['removed']}/"
+                                    f"{summary['objects']}")
+    click.echo(f"round {done:>3}/{total} {summary['variant']:<16} {summary['scene']:<22} "
+               f"{what}", err=True)
+
+
+@click.command()
+@click.argument("protocol",
+                type=click.Choice(["single", "complex", "pile", "packed", "learning"]))
+@click.option("--embodiment", required=True, help="Registered embodiment (ega embodiments).")
+@click.option("--rounds", type=click.IntRange(min=1), default=None,
+              help="Rounds (single: poses per object; complex: repetitions of the five "
+                   "scenes; learning: training rounds, held-out rounds = rounds // 2 per "
+                   "ranker). Default: single 2, complex 1, pile/packed 5, learning 12.")
+@click.option("--attempts", type=click.IntRange(min=1), default=None,
+              help="Attempt budget per round. Default: single 3, complex 30, pile/packed 15, "
+                   "learning 6.")
+@click.option("--seed", type=int, default=0, show_default=True,
+              help="Bench seed; round r runs with seed 1000*seed + r.")
+@click.option("--workers", type=click.IntRange(min=1), default=1, show_default=True,
+              help="Rounds in parallel (each round always runs in a fresh process).")
+@click.option("--backend", default="oracle", show_default=True, help="Vision backend.")
+@click.option("--variant", default="ega+verticality", show_default=True,
+              help="ega+verticality, ega+random, antipodal or paper (edges-only planning "
+                   "world); comma-separated for several.")
+@click.option("--compare", is_flag=True,
+              help="Run every variant (ega+verticality, ega+random, antipodal, paper) on the "
+                   "same rounds.")
+@click.option("--objects", default=None, help="single: comma-separated library objects.")
+@click.option("--out", "out_dir", default="ega-bench", show_default=True,
+              type=click.Path(file_okay=False), help="Bench directory (one memory per round).")
+@click.option("--free-gripper", is_flag=True,
+              help="Float the embodiment's hand without its arm, as VGN does, so figures "
+                   "compare with theirs.")
+@click.option("--look", type=click.Choice(LOOK_CHOICES), default="textured", show_default=True,
+              help="Simulated surfaces: textured (grain on objects, table, floor) or flat "
+                   "(colours only).")
+@click.option("--ucb", type=click.FloatRange(min=0.0), default=None,
+              help="learning: also run learned:MODEL,ucb=B on the held-out scenes.")
+@click.option("--json", "as_json", is_flag=True, help="Print the ega.bench/1 JSON.")
+def bench(protocol: str, embodiment: str, rounds: int | None, attempts: int | None, seed: int,
+          workers: int, backend: str, variant: str, compare: bool, objects: str | None,
+          out_dir: str, free_gripper: bool, look: str, ucb: float | None, as_json: bool
+          ) -> None:
+    """Run PROTOCOL (single, complex, pile, packed): every round in a fresh process into its
+    own memory under --out; print grasp success rate (GSR), declutter rate (DR) and outcomes
+    per variant. `ega report OUT/PROTOCOL` gives the paper's tables of the same rounds.
+
+    `learning` (paper §7): gather a memory on training scenes, learn the RBF ranker, compare
+    verticality and learned on held-out scenes (docs/bench.md)."""
+    from ega.bench import VARIANTS, plan_rounds, run_bench
+    from ega.cli.base import warn_broken_plugins
+    from ega.plugins.manager import get_plugin_manager
+
+    warn_broken_plugins()
+    get_plugin_manager().embodiments.get(embodiment)  # an unknown name fails before spawning
+    get_plugin_manager().vision_backends.get(backend)
+    if protocol == "learning":
+        _learning(embodiment, rounds, attempts, seed, workers, backend, out_dir, ucb, as_json,
+                  bool(compare or objects or free_gripper or variant != "ega+verticality"))
+        return
+    if ucb is not None:
+        raise click.UsageError("--ucb applies to the learning protocol only")
+    variants = list(VARIANTS) if compare else [v.strip() for v in variant.split(",")]
+    names = [o.strip() for o in objects.split(",") if o.strip()] if objects else None
+    jobs = plan_rounds(protocol, embodiment=embodiment, rounds=rounds, seed=seed,
+                       attempts=attempts, variants=variants, backend=backend, out=out_dir,
+                       objects=names, free_gripper=free_gripper, look=look)
+    click.echo(f"bench {protocol}: {len(jobs)} rounds, {workers} worker(s), into "
+               f"{out_dir}/{protocol}/", err=True)
+    doc = run_bench(jobs, workers=workers, out=out_dir, progress=_progress)
+    if as_json:
+        echo_json(doc)
+        return
+    click.echo(table(doc))
+
+
+def _pct_ci(value: float, ci: tuple[float, float]) -> str:
+    return f"{100 * value:.0f}% [{100 * ci[0]:.0f}-{100 * ci[1]:.0f}]"
+
+
+def table(doc: dict[str, Any]) -> str:
+    """The bench's one table: a row per variant, GSR and DR with their 95 % intervals, and
+    the objects each variant left behind."""
+    from ega.behaviour.coverage import coverage_lines
+
+    head = (f"{'variant':<16}{'rounds':>7}{'attempts':>9}{'GSR [95% CI]':>16}"
+            f"{'GSR(s)':>8}{'DR [95% CI]':>16}"
+            + "".join(f"{o:>13}" for o in OUTCOMES) + f"{'att/min':>9}")
+    robot = doc["embodiment"] + (" (free gripper)" if doc.get("free_gripper") else "")
+    lines = [f"{doc['protocol']} on {robot} (backend {doc['backend']}); wall "
+             f"{doc['wall']:.0f} s with {doc['workers']} worker(s)", head, "-" * len(head)]
+    for name, m in doc["variants"].items():
+        lines.append(f"{name:<16}{m['rounds']:>7}{m['attempts']:>9}"
+                     f"{_pct_ci(m['gsr'], m['gsr_ci']):>16}"
+                     f"{100 * m['gsr_sensed']:>7.0f}%{_pct_ci(m['dr'], m['dr_ci']):>16}"
+                     + "".join(f"{m['outcomes'][o]:>13}" for o in OUTCOMES)
+                     + f"{m['attempts_per_min']:>9.1f}")
+        if m["errors"]:
+            lines.append(f"  {m['errors']} more round(s) failed, not counted above: see "
+                         f"{doc['file']}")
+        left = coverage_lines(m.get("coverage", {}))
+        if left and doc["protocol"] in ("pile", "packed", "complex"):
+            lines.append("  left in the scene (ground truth), and how far their hypotheses got:")
+            lines.extend(f"  {line}" for line in left)
+    lines.append("GSR: object held after the lift (ground truth) / attempts; GSR(s): sensed "
+                 "successful / attempts; DR: removed / placed (pooled over rounds); 95 % Wilson "
+                 "intervals")
+    lines.append("variants: " + "; ".join(f"{k} = {' + '.join(v)}" for k, v in
+                                          VARIANT_NAMES.items() if k in doc["variants"]))
+    lines.append(f"memories and bench.json: {doc['file'].rsplit('/', 1)[0]}/")
+    return "\n".join(lines)
+
+
+def _learning(embodiment: str, rounds: int | None, attempts: int | None, seed: int,
+              workers: int, backend: str, out_dir: str, ucb: float | None, as_json: bool,
+              variant_options: bool) -> None:
+    """``ega bench learning``: run :func:`ega.bench.learning.run_learning`, print its table."""
+    from ega.bench.learning import run_learning
+
+    if variant_options:
+        raise click.UsageError("--variant, --compare, --objects and --free-gripper do not "
+                               "apply to the learning protocol (it compares verticality and "
+                               "learned with the arm)")
+    click.echo(f"bench learning: training, then held-out rounds, {workers} worker(s), into "
+               f"{out_dir}/learning/", err=True)
+    doc = run_learning(embodiment=embodiment, rounds=rounds, attempts=attempts, seed=seed,
+                       workers=workers, backend=backend, out=out_dir, ucb=ucb,
+                       progress=_progress)
+    if as_json:
+        echo_json(doc)
+        return
+    click.echo(learning_table(doc))
+
+
+def _mean_sd(result: dict[str, Any], key: str) -> str:
+    return f"{result[key]['mean']:.2f} ± {result[key]['sd']:.2f}"
+
+
+def learning_table(doc: dict[str, Any]) -> str:
+    """The learning bench: training data, the paper's evaluation, one row per held-out ranker."""
+    sec = doc["learning"]
+    t = sec["training"]
+    seeds = [s for _, s in t["scenes"]]
+    held_seeds = [s for _, s in sec["held_out"]["scenes"]]
+    lines = [f"learning on {doc['embodiment']} (backend {doc['backend']}); wall "
+             f"{doc['wall']:.0f} s with {doc['workers']} worker(s)",
+             f"training: {t['rounds']} rounds (verticality {t['rankers']['verticality']}, "
+             f"random {t['rankers']['random']}), seeds {seeds[0]}..{seeds[-1]}: {t['attempts']} "
+             f"attempts, {t['evaluated']} evaluated, {t['trainable']} trainable "
+             f"({t['successful']} successful, {t['unstable']} unstable left out)"]
+    ev = sec["evaluation"]
+    if "skipped" in ev:
+        lines.append(f"evaluation (paper §7) skipped: {ev['skipped']}")
+    else:
+        lines.append(f"evaluation (paper §7, {ev['repeats']} splits {ev['train_size']}/"
+                     f"{ev['test_size']}, top {ev['top']}): random "
+                     f"{_mean_sd(ev, 'random_success')}, learned "
+                     f"{_mean_sd(ev, 'learned_success')}")
+    if sec["skipped"]:
+        lines.append(f"learned ranker skipped: {sec['skipped']}")
+    else:
+        lines.append(f"model: {sec['model']} ({t['trainable']} attempts, {sec['units']} units)")
+    head = (f"{'held-out ranker':<16}{'rounds':>7}{'attempts':>9}{'succ(s)':>8}{'GSR(s)':>8}"
+            f"{'lifted':>7}{'GSR':>7}{'DR':>7}" + "".join(f"{o[:5]:>7}" for o in OUTCOMES))
+    lines += [f"held-out: seeds {held_seeds[0]}..{held_seeds[-1]}, the same scenes per ranker",
+              head, "-" * len(head)]
+    for name, m in doc["variants"].items():
+        lines.append(f"{name:<16}{m['rounds']:>7}{m['attempts']:>9}"
+                     f"{m['outcomes']['successful']:>8}{100 * m['gsr_sensed']:>7.0f}%"
+                     f"{m['lifted']:>7}{100 * m['gsr']:>6.0f}%{100 * m['dr']:>6.0f}%"
+                     + "".join(f"{m['outcomes'][o]:>7}" for o in OUTCOMES))
+        if m["errors"]:
+            lines.append(f"  {m['errors']} more round(s) failed, not counted above: see "
+                         f"{doc['file']}")
+    for name, r in sec["held_out"]["rankers"].items():
+        if "skipped" in r:
+            lines.append(f"{name:<16}not run: no model (see above)")
+    lines.append("GSR(s): sensed successful / attempts; GSR: object held after the lift "
+                 "(ground truth) / attempts; DR: removed / placed (pooled over rounds)")
+    lines.append(f"memories, model and bench.json: {doc['file'].rsplit('/', 1)[0]}/")
+    return "\n".join(lines)

@@ -1,0 +1,89 @@
+"""``ega run``: the grasping behaviour on a simulated scene, every attempt into the memory."""
+
+from __future__ import annotations
+
+import sys
+
+import click
+
+from ega.cli.base import LOOK_CHOICES, echo_json
+
+LABELS = ("successful", "unstable", "unsuccessful", "collision", "aborted")
+
+
+def _progress(done: int, budget: int, label: str) -> None:
+    width = 30
+    bar = "#" * (width * done // max(budget, 1))
+    line = f"attempt {done:>3}/{budget} [{bar:<{width}}] last: {label}"
+    if sys.stderr.isatty():
+        click.echo("\r" + line, err=True, nl=done >= budget)
+    else:
+        click.echo(line, err=True)
+
+
+@click.command()
+@click.option("--embodiment", required=True, help="Registered embodiment (ega embodiments).")
+@click.option("--scene", default="default", show_default=True, help="Preset or TOML file.")
+@click.option("--attempts", type=click.IntRange(min=1), default=30, show_default=True)
+@click.option("--seed", type=int, default=0, show_default=True)
+@click.option("--backend", default="stereo", show_default=True, help="Vision backend.")
+@click.option("--ranker", default="verticality", show_default=True, help="NAME or NAME:ARG.")
+@click.option("--memory", "memory_path", default="ega-memory.db", show_default=True,
+              type=click.Path(dir_okay=False), help="Episodic-memory file (SQLite).")
+@click.option("--resume", is_flag=True, help="Continue the last unfinished run in --memory.")
+@click.option("--max-accepted", type=click.IntRange(min=1), default=1, show_default=True,
+              help="Hypotheses accepted per capture, tried in order until the scene changes "
+                   "(the paper: 5).")
+@click.option("--planning-world", type=click.Choice(["surfaces", "edges"]), default="surfaces",
+              show_default=True,
+              help="surfaces: occupancy map of what the backend sees, with the finger-room "
+                   "check (docs/planning-world.md); edges: the paper's, edge primitives only.")
+@click.option("--look", type=click.Choice(LOOK_CHOICES), default="textured", show_default=True,
+              help="Simulated surfaces: textured (grain on objects, table, floor) or flat "
+                   "(colours only).")
+@click.option("--json", "as_json", is_flag=True, help="Print ega.run/1 JSON.")
+@click.option("--viz", is_flag=True, help="Show the run in meshcat (127.0.0.1).")
+def run(embodiment: str, scene: str, attempts: int, seed: int, backend: str, ranker: str,
+        memory_path: str, resume: bool, max_accepted: int, planning_world: str, look: str,
+        as_json: bool, viz: bool) -> None:
+    """Look, hypothesise, rank, filter, grasp, sense, remember — until the budget is spent."""
+    from ega.behaviour.exploration import Exploration, RunConfig
+    from ega.cli.base import warn_broken_plugins
+
+    warn_broken_plugins()
+    config = RunConfig(embodiment=embodiment, scene=scene, attempts=attempts, seed=seed,
+                       backend=backend, ranker=ranker, memory=memory_path,
+                       max_accepted=max_accepted, planning_world=planning_world, look=look)
+    viewer = None
+    if viz:
+        from ega.viz import RunViewer  # type: ignore[attr-defined]
+
+        viewer = RunViewer.live(embodiment=embodiment)
+        click.echo(f"meshcat: {viewer.url}", err=True)
+    summary = Exploration(config, resume=resume, progress=_progress, viewer=viewer).run()
+    data = summary.to_json()
+    if as_json:
+        echo_json(data)
+        return
+    click.echo(f"\nrun {summary.run_id}: {embodiment} on {scene} (seed {seed}, backend "
+               f"{backend}, ranker {ranker}) — {summary.stop_reason}")
+    header = f"{'EGA':<6}{'attempts':>9}" + "".join(f"{k:>14}" for k in LABELS)
+    click.echo(header)
+    rows = [(str(e), c) for e, c in sorted(summary.by_ega.items())]
+    rows.append(("all", summary.outcomes))
+    for name, counts in rows:
+        n = sum(counts.values())
+        cells = "".join(f"{counts.get(k, 0):>7} ({100 * counts.get(k, 0) / max(n, 1):>3.0f}%)"
+                        for k in LABELS)
+        click.echo(f"{name:<6}{n:>9}{cells}")
+    click.echo(f"objects {summary.objects}, removed {summary.removed}, lifted (ground truth) "
+               f"{summary.lifted}; {summary.captures} captures, {summary.hypotheses} hypotheses")
+    sec = data["seconds"]
+    rate = 60.0 * summary.attempts / max(sec["total"], 1e-9)
+    stages = {k: v for k, v in sec.items() if k != "to_grasp_median"}
+    click.echo("time [s]: " + ", ".join(f"{k} {v:.1f}" for k, v in stages.items())
+               + f"  ({rate:.0f} attempts/min)")
+    if sec["to_grasp_median"] is not None:
+        click.echo(f"from the images to the chosen grasp: median {sec['to_grasp_median']:.2f} s "
+                   f"(captures that chose one)")
+    click.echo(f"memory: {memory_path}")
