@@ -4,9 +4,9 @@ band, and the agreement of its grasp hypotheses with the oracle's.
 For every scene (single objects in several poses, ``default``, a clutter scene), each seen with
 the rig at 0.85, 1.0 and 1.2 times its usual distance (≈ 0.85, 1.0, 1.2 m), every stereo
 primitive is compared with the nearest true edge (the oracle, noise off, sampled every 1 mm;
-``ega.vision_backends.stereo.evaluation``): 3D distance, axial orientation error, and the
+``ega.bench.edge_errors``): 3D distance, axial orientation error, and the
 distance of the true point from the left camera for the band. Hypothesis agreement
-(``ega.vision_backends.stereo.agreement``): the fraction of the top-20 stereo hypotheses
+(``ega.bench.agreement``): the fraction of the top-20 stereo hypotheses
 (verticality ranking) that have an oracle hypothesis (default oracle: 5 mm spacing, noise off)
 of the same EGA type with the TCP within 1.5 cm and 15°, and vice versa.
 
@@ -26,13 +26,13 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 
 import numpy as np  # noqa: E402
 
-from ega.vision_backends.stereo.agreement import (  # noqa: E402
+from ega.bench.agreement import (  # noqa: E402
     Agreement,
     agreement,
     ranked_hypotheses,
     stereo_visible,
 )
-from ega.vision_backends.stereo.evaluation import (  # noqa: E402
+from ega.bench.edge_errors import (  # noqa: E402
     BandStats,
     EdgeErrors,
     by_band,

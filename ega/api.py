@@ -10,12 +10,15 @@ simulator does not import MuJoCo::
 
 Sections:
 
-- **plugins** — :data:`hookimpl` (decorate the ``ega_register_*`` hooks), :class:`Registry`;
+- **plugins** — :data:`hookimpl` (decorate the ``ega_register_*`` hooks), :class:`Registry`,
+  :class:`PluginManager` (for a plugin's own tests: load the entry points, look a name up);
 - **errors** — :class:`EgaError` (a one-line message for the user), :class:`InputError`
   (names the file and the field), :class:`UnknownNameError`;
 - **what plugins register and receive** — the protocols :class:`Embodiment`,
   :class:`VisionBackend`, :class:`Ranker`, their specs, :class:`GraspCapabilities`,
-  :class:`Capture`, :class:`RankingContext`;
+  :class:`Capture`, :class:`RankingContext`; a backend's optional features, each a protocol
+  the core checks with ``isinstance``: :class:`ConfigurableBackend` (``-o KEY=VALUE``),
+  :class:`SeededBackend` (noise seeded per run), :class:`DebugViewsBackend` (debug images);
 - **data** — :class:`PrimitiveSet`, :class:`SeenSurface`, :class:`CameraModel`,
   :class:`StereoCalibration`, :class:`Oppositions` (grasps as two virtual fingers),
   :class:`StageTimer`;
@@ -25,7 +28,8 @@ Sections:
   (mass properties for a generated model);
 - **simulation** (imports MuJoCo) — :class:`SimulatedEmbodiment`, :class:`SimulationInterface`,
   :class:`HandInterface`, :class:`RobotAttachment`, :class:`RigConfig`, :class:`TableConfig`,
-  :class:`CollisionThresholds`, :func:`region_of_box`, :func:`texture_mean`.
+  :class:`CollisionThresholds`, :func:`region_of_box`, :func:`texture_mean`;
+- **debug images** — :func:`draw_primitives`, :func:`draw_contours`, :func:`draw_matches`.
 """
 
 from __future__ import annotations
@@ -34,42 +38,13 @@ import importlib
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
-    from ega.camera import CameraModel, StereoCalibration
-    from ega.errors import EgaError, InputError, UnknownNameError
-    from ega.execution.ftmonitor import CollisionThresholds
-    from ega.geometry.oppositions import Oppositions
-    from ega.grasping.virtual_fingers import parallel_gripper_grasps
-    from ega.plugins.hookspecs import hookimpl
-    from ega.plugins.registry import Registry
-    from ega.primitives import PrimitiveSet
-    from ega.robot.collision import FLOOR, SurfaceBox
-    from ega.robot.ik import IKOptions, IKResult
-    from ega.robot.kinematics import Kinematics
-    from ega.robot.rigid_body import composite_inertial
-    from ega.sim.builder import RobotAttachment
-    from ega.sim.embodiment import HandInterface, SimulatedEmbodiment, SimulationInterface
-    from ega.sim.place_on import region_of_box
-    from ega.sim.rig import RigConfig
-    from ega.sim.scene import TableConfig
-    from ega.sim.textures import texture_mean
-    from ega.specs import (
-        Capture,
-        Embodiment,
-        EmbodimentSpec,
-        GraspCapabilities,
-        Ranker,
-        RankerSpec,
-        RankingContext,
-        VisionBackend,
-        VisionBackendSpec,
-    )
-    from ega.surfaces import SeenSurface
-    from ega.timing import StageTimer
+    pass
 
 _EXPORTS: dict[str, str] = {
     # plugins
     "hookimpl": "ega.plugins.hookspecs",
     "Registry": "ega.plugins.registry",
+    "PluginManager": "ega.plugins.manager",
     # errors
     "EgaError": "ega.errors",
     "InputError": "ega.errors",
@@ -109,6 +84,14 @@ _EXPORTS: dict[str, str] = {
     "CollisionThresholds": "ega.execution.ftmonitor",
     "region_of_box": "ega.sim.place_on",
     "texture_mean": "ega.sim.textures",
+    # debug images
+    "draw_primitives": "ega.viz.images",
+    "draw_contours": "ega.viz.images",
+    "draw_matches": "ega.viz.images",
+    # optional backend features
+    "ConfigurableBackend": "ega.specs",
+    "SeededBackend": "ega.specs",
+    "DebugViewsBackend": "ega.specs",
 }
 
 __all__ = sorted(_EXPORTS)

@@ -15,9 +15,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 if TYPE_CHECKING:
+    from collections.abc import Mapping
+
     from ega.camera import StereoCalibration
     from ega.geometry.oppositions import Oppositions
     from ega.primitives import PrimitiveSet
+    from ega.timing import StageTimer
 
 
 # --- embodiments --------------------------------------------------------------------------------
@@ -130,8 +133,40 @@ class VisionBackend(Protocol):
 
     name: str
 
-    def perceive(self, capture: Capture) -> PrimitiveSet:
-        """3D primitives and contours of ``capture`` (world frame, colour sides as the format)."""
+    def perceive(self, capture: Capture, timer: StageTimer | None = None) -> PrimitiveSet:
+        """3D primitives and contours of ``capture`` (world frame, colour sides as the format);
+        the seconds of its stages go into ``timer`` when given (``ega perceive`` prints
+        them)."""
+        ...
+
+
+@runtime_checkable
+class ConfigurableBackend(Protocol):
+    """Optional: a backend that takes ``-o KEY=VALUE`` options (``ega perceive``)."""
+
+    def with_options(self, options: Mapping[str, str]) -> VisionBackend:
+        """The same backend with its parameters overridden from strings; bad keys or values
+        raise :class:`~ega.errors.InputError` naming them."""
+        ...
+
+
+@runtime_checkable
+class SeededBackend(Protocol):
+    """Optional: a backend with randomness (simulated noise) that a run seeds."""
+
+    def with_seed(self, seed: int) -> VisionBackend:
+        """The same backend drawing its noise from ``seed``."""
+        ...
+
+
+@runtime_checkable
+class DebugViewsBackend(Protocol):
+    """Optional: a backend with debug images of its own (``ega perceive --debug-dir``); others
+    get the core's :func:`ega.viz.images.primitive_views`."""
+
+    def perceive_debug(self, capture: Capture, timer: StageTimer | None = None
+                       ) -> tuple[PrimitiveSet, dict[str, NDArray[np.uint8]]]:
+        """:meth:`VisionBackend.perceive` and named BGR uint8 images."""
         ...
 
 

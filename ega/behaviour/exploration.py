@@ -41,7 +41,7 @@ from ega.robot.filters import FilterParams, GraspFilter, in_box
 from ega.robot.occupancy import OccupancyParams, Support, build_occupancy, region_of
 from ega.robot.planning import PlannerOptions
 from ega.sim.embodiment import kinematics_at
-from ega.specs import RankingContext
+from ega.specs import RankingContext, SeededBackend
 from ega.timing import StageTimer
 
 STAGES = ("capture", "perception", "hypotheses", "ranking", "filtering", "execution")
@@ -310,7 +310,7 @@ class Exploration:
 
             embodiment = FreeHand(embodiment)
         backend = manager.vision_backends.get(cfg.backend).factory()
-        if hasattr(backend, "with_seed"):
+        if isinstance(backend, SeededBackend):
             backend = backend.with_seed(cfg.seed)
         ranker = make_ranker(cfg.ranker)
         world, robot = robot_world(embodiment, cfg.scene, seed=cfg.seed, look=cfg.look)

@@ -7,6 +7,7 @@ errors (exit status 2) for free.
 
 from __future__ import annotations
 
+import os
 import sys
 
 import click
@@ -46,5 +47,8 @@ def cli() -> None:
 
 
 def main(argv: list[str] | None = None) -> None:
-    """Console-script entry point."""
+    """Console-script entry point. Sets ``MUJOCO_GL=egl`` when unset (offscreen rendering on
+    the CPU; the command runs headless): the application's choice, which the library never
+    makes for its users."""
+    os.environ.setdefault("MUJOCO_GL", "egl")
     cli.main(args=argv if argv is not None else sys.argv[1:], prog_name="ega")

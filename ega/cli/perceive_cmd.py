@@ -7,10 +7,14 @@ defaults to ``stereo``).
 
 from __future__ import annotations
 
-import inspect
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import click
+
+from ega.specs import ConfigurableBackend, DebugViewsBackend, SeededBackend
+
+if TYPE_CHECKING:
+    from ega.specs import VisionBackend
 
 
 def _options(values: tuple[str, ...]) -> dict[str, str]:
@@ -65,41 +69,40 @@ def _image_capture(left: str | None, right: str | None, calib: str | None,
                      f"(baseline {capture.calibration.baseline:.4f} m)")
 
 
-def _backend(name: str, options: dict[str, str], seed: int) -> Any:
+def _backend(name: str, options: dict[str, str], seed: int) -> VisionBackend:
     from ega.plugins.manager import get_plugin_manager
 
     backend = get_plugin_manager().vision_backends.get(name).factory()
     if options:
-        if not hasattr(backend, "with_options"):
+        if not isinstance(backend, ConfigurableBackend):
             raise click.BadParameter(f"backend {name!r} takes no options", param_hint="--option")
         backend = backend.with_options(options)
-    if hasattr(backend, "with_seed") and "noise.seed" not in options:
+    if isinstance(backend, SeededBackend) and "noise.seed" not in options:
         backend = backend.with_seed(seed)
     return backend
 
 
-def _run_backend(backend: Any, capture: Any, debug: bool) -> tuple[Any, Any, dict | None]:
-    """Primitives, the backend's own stage timer (None if it keeps none) and, with ``debug``,
-    the debug images: the backend's ``perceive_debug`` when it has one, else the primitives
-    and contours drawn from their ``pixel`` (None when there are no pixels to draw)."""
+def _run_backend(backend: VisionBackend, capture: Any, debug: bool
+                 ) -> tuple[Any, Any, dict | None]:
+    """Primitives, the backend's stage timer and, with ``debug``, the debug images: the
+    backend's own (:class:`~ega.specs.DebugViewsBackend`) when it has them, else the
+    primitives and contours drawn from their ``pixel`` (None when there are no pixels to
+    draw)."""
     from ega.timing import StageTimer
 
-    takes_timer = "timer" in inspect.signature(backend.perceive).parameters
-    inner = StageTimer() if takes_timer else None
-    if debug and hasattr(backend, "perceive_debug"):
+    inner = StageTimer()
+    if debug and isinstance(backend, DebugViewsBackend):
         prims, views = backend.perceive_debug(capture, timer=inner)
         return prims, inner, views
-    prims = backend.perceive(capture, timer=inner) if takes_timer else backend.perceive(capture)
+    prims = backend.perceive(capture, timer=inner)
     if not debug:
         return prims, inner, None
     import numpy as np
 
     if len(prims) and not np.isfinite(prims.pixel).any():
         return prims, inner, None
-    from ega.vision_backends.stereo.debug import primitive_views
+    from ega.viz.images import primitive_views
 
-    if inner is None:
-        return prims, inner, primitive_views(prims, capture)
     with inner.stage("debug"):
         views = primitive_views(prims, capture)
     return prims, inner, views
@@ -165,7 +168,7 @@ def perceive(scene: str | None, left_image: str | None, right_image: str | None,
 
         truth = read_disparity(truth_path, truth_scale)
     if debug_dir is not None:  # before the perception: a bad directory fails fast
-        from ega.vision_backends.stereo.debug import prepare_directory
+        from ega.viz.images import prepare_directory
 
         prepare_directory(debug_dir)
     with timer.stage("perceive"):
@@ -174,7 +177,7 @@ def perceive(scene: str | None, left_image: str | None, right_image: str | None,
         write_primitives(out, prims)
         written: list[Any] = []
         if debug_dir is not None and views is not None:
-            from ega.vision_backends.stereo.debug import write_views
+            from ega.viz.images import write_views
 
             written = write_views(debug_dir, views)
     truth_report = None if truth is None else _truth_report(prims, capture, truth, truth_path)

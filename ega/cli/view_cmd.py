@@ -125,9 +125,10 @@ def _show_scene(viewer: Any, spec: str, hand: Any, manager: Any, backend_name: s
 
     from ega.geometry.hypotheses import generate
     from ega.sim import build_world, load_scene
+    from ega.specs import SeededBackend
 
     backend = manager.vision_backends.get(backend_name).factory()
-    if seed is not None and hasattr(backend, "with_seed"):
+    if seed is not None and isinstance(backend, SeededBackend):
         backend = backend.with_seed(seed)
     robot = None
     if hand is not None:

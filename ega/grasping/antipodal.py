@@ -114,9 +114,9 @@ def point_cloud(capture: Capture, roi: ArrayLike, params: AntipodalParams) -> Po
 
 def _ray_cloud(world: object, roi: NDArray, params: AntipodalParams
                ) -> tuple[NDArray, NDArray]:
-    import mujoco
-
-    m, d = world.model, world.data  # type: ignore[attr-defined]
+    """The multi-view cloud of a simulated world: ``world.cast_rays(origin, directions)``
+    (:meth:`ega.sim.world.World.cast_rays`) from ``params.n_views`` viewpoints around the
+    region."""
     centre = np.array([(roi[0, 0] + roi[1, 0]) / 2, (roi[0, 1] + roi[1, 1]) / 2, roi[0, 2]])
     nu, nv = params.rays
     u = np.tan(np.linspace(-1, 1, nu) * math.radians(25.0))
@@ -134,15 +134,10 @@ def _ray_cloud(world: object, roi: NDArray, params: AntipodalParams
         y = np.cross(z, x)
         dirs = z + uu.reshape(-1, 1) * x + vv.reshape(-1, 1) * y
         dirs /= np.linalg.norm(dirs, axis=1, keepdims=True)
-        n = len(dirs)
-        geom = np.zeros(n, np.int32)
-        dist = np.zeros(n)
-        normal = np.zeros(3 * n)
-        mujoco.mj_multiRay(m, d, eye, dirs.reshape(-1).copy(), None, False, -1, geom, dist,
-                           normal, n, 5.0)
+        dist, normal = world.cast_rays(eye, dirs)  # type: ignore[attr-defined]
         hit = dist >= 0
         pts.append(eye + dirs[hit] * dist[hit, None])
-        nr = normal.reshape(-1, 3)[hit]
+        nr = normal[hit]
         flip = np.sum(nr * dirs[hit], axis=1) > 0  # face the viewpoint
         nr[flip] *= -1
         nrm.append(nr)

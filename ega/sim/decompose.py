@@ -5,8 +5,9 @@ concave part is split into convex pieces with CoACD (chosen over V-HACD: closer 
 solid at the same time, see docs/scenes.md). A part that is already convex (watertight, with
 at least :data:`CONVEX_RATIO` of its hull's volume) stays its hull.
 
-Results are cached in :func:`cache_dir` keyed by the mesh file's content hash, the
-parameters and the CoACD version; a file lock keeps two processes from writing one entry.
+Results are cached in the user cache (:func:`ega.sim.cache.cache_dir`) keyed by the mesh
+file's content hash, the parameters and the CoACD version; a file lock keeps two processes
+from writing one entry.
 """
 
 from __future__ import annotations
@@ -21,6 +22,8 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
+
+from ega.sim.cache import cache_dir
 
 CONVEX_RATIO = 0.98
 """A watertight part whose volume is at least this share of its hull's is convex [-]."""
@@ -62,21 +65,6 @@ class Decomposition:
     pieces: list[list[FloatArray]]
     seconds: float
     cached: bool | None
-
-
-def cache_dir() -> Path:
-    """Where decompositions are cached: ``$EGA_CACHE_DIR``, else the user cache directory
-    (platformdirs when installed, else ``$XDG_CACHE_HOME`` or ``~/.cache``) + ``/ega``."""
-    env = os.environ.get("EGA_CACHE_DIR")
-    if env:
-        return Path(env)
-    try:
-        import platformdirs
-
-        return Path(platformdirs.user_cache_dir("ega"))
-    except ImportError:
-        base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-        return Path(base) / "ega"
 
 
 def file_hash(path: Path) -> str:

@@ -13,10 +13,8 @@ position equals the three prismatic joints: IK is nearly trivial.
 from __future__ import annotations
 
 import copy
-import hashlib
 import math
 import os
-import tempfile
 import xml.etree.ElementTree as ET
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -26,6 +24,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ega.errors import EgaError
+from ega.sim import cache
 
 VIRTUAL_JOINTS = ("free_x", "free_y", "free_z", "free_yaw", "free_pitch", "free_roll")
 """The virtual chain's joints (and position actuators), base to hand."""
@@ -139,17 +138,9 @@ def hand_urdf(urdf_path: Path, last_joint: str, T_root_tcp: NDArray[np.float64],
 
 
 def write_cached(text: str, stem: str, suffix: str = ".urdf") -> Path:
-    """Write ``text`` once to ``<tmp>/ega-free-hand/<stem>-<hash><suffix>`` (atomic, so
-    parallel bench workers can share it); its path."""
-    digest = hashlib.sha1(text.encode()).hexdigest()[:12]
-    folder = Path(tempfile.gettempdir()) / "ega-free-hand"
-    folder.mkdir(parents=True, exist_ok=True)
-    path = folder / f"{stem.replace('+', '_')}-{digest}{suffix}"
-    if not path.is_file():
-        tmp = path.with_suffix(f".{os.getpid()}.tmp")
-        tmp.write_text(text, encoding="utf-8")
-        os.replace(tmp, path)
-    return path
+    """Write a generated model once into the user cache (:mod:`ega.sim.cache`, folder
+    ``free-hand``), named by its content's hash; its path."""
+    return cache.write_cached(text, "free-hand", stem, suffix)
 
 
 # --- MJCF ------------------------------------------------------------------------------------

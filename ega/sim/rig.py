@@ -9,7 +9,6 @@ Rendering reuses one ``mujoco.Renderer`` (shadows, reflections and skybox off).
 from __future__ import annotations
 
 import math
-import os
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
@@ -18,6 +17,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ega.camera import CameraModel, StereoCalibration
+from ega.errors import EgaError
 from ega.sim.objects import matrix_to_quat
 
 if TYPE_CHECKING:
@@ -26,22 +26,6 @@ if TYPE_CHECKING:
 LEFT_CAMERA = "rig_left"
 RIGHT_CAMERA = "rig_right"
 MJ_FROM_CV = np.diag([1.0, -1.0, -1.0])
-
-
-def _prefer_egl() -> None:
-    """Use EGL when ``MUJOCO_GL=egl`` was set only after ``mujoco`` had been imported (it reads
-    the variable at import time; :mod:`ega.sim` sets it, but someone may import mujoco first)."""
-    try:
-        from mujoco.rendering.classic import gl_context
-    except ImportError:
-        return
-    if getattr(gl_context, "_MUJOCO_GL", None) == "" and os.environ.get("MUJOCO_GL") == "egl":
-        try:
-            from mujoco.egl import GLContext
-        except (ImportError, RuntimeError):
-            return
-        gl_context.GLContext = GLContext
-        gl_context._MUJOCO_GL = "egl"
 
 
 @dataclass(frozen=True)
@@ -152,8 +136,13 @@ class StereoRig:
     def _renderer_for(self, model: mujoco.MjModel) -> mujoco.Renderer:
         if self._renderer is None or self._model is not model:
             self.close()
-            _prefer_egl()
-            self._renderer = mujoco.Renderer(model, self.config.height, self.config.width)
+            try:
+                self._renderer = mujoco.Renderer(model, self.config.height, self.config.width)
+            except Exception as exc:  # no OpenGL context: say how to get one
+                raise EgaError(
+                    f"cannot create MuJoCo's renderer ({type(exc).__name__}: {exc}); on a "
+                    "machine without a display set MUJOCO_GL=egl (offscreen on the CPU, "
+                    "needs libEGL) before mujoco is imported") from None
             self._model = model
         return self._renderer
 

@@ -148,6 +148,20 @@ class World:
         """Advance the physics ``n`` steps."""
         mujoco.mj_step(self.model, self.data, nstep=n)
 
+    def cast_rays(self, origin: NDArray[np.float64], directions: NDArray[np.float64],
+                  cutoff: float = 5.0) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Ray casts from ``origin`` (3,) [m] along unit ``directions`` (N, 3) against every
+        geom (``mujoco.mj_multiRay``): the distance to the first hit [m] (−1 where none
+        within ``cutoff`` [m]) and the hit surface's unit normal (N, 3), world frame."""
+        n = len(directions)
+        geom = np.zeros(n, np.int32)
+        dist = np.zeros(n)
+        normal = np.zeros(3 * n)
+        mujoco.mj_multiRay(self.model, self.data, np.asarray(origin, float),
+                           np.ascontiguousarray(directions, float).reshape(-1), None, False, -1,
+                           geom, dist, normal, n, cutoff)
+        return dist, normal.reshape(-1, 3)
+
     def render_stereo(self) -> StereoImages:
         """The stereo pair, left depth [m] and left segmentation (geom ids) of the scene now."""
         return self.rig.render(self)

@@ -21,6 +21,7 @@ Importing this module is cheap (no MuJoCo, no Pinocchio).
 from __future__ import annotations
 
 import importlib
+import os
 from typing import Any
 
 import pytest
@@ -39,6 +40,7 @@ def pytest_addoption(parser: pytest.Parser) -> None:
 
 
 def pytest_configure(config: pytest.Config) -> None:
+    os.environ.setdefault("MUJOCO_GL", "egl")  # the conformance suite renders headless
     config.addinivalue_line("markers", "ega_conformance: the ega embodiment conformance suite")
     config.addinivalue_line("markers", "slow: long runs (the conformance suite has a few)")
 

@@ -14,7 +14,8 @@ from click.testing import CliRunner
 from ega.cli import cli
 from ega.errors import InputError
 from ega.sim import build_world, load_scene
-from ega.sim.decompose import DecomposeParams, cache_dir
+from ega.sim.cache import cache_dir
+from ega.sim.decompose import DecomposeParams
 from ega.sim.meshes import import_mesh, mesh_object
 from ega.sim.objects import COLLISION_GROUP, ObjectDef, Piece
 from ega.sim.scene import Placement, Scene

@@ -18,19 +18,19 @@ import pytest
 sim = pytest.importorskip("ega.sim")
 pytest.importorskip("mujoco")
 
-from ega.vision_backends.oracle import make_backend  # noqa: E402
-from ega.vision_backends.stereo.agreement import (  # noqa: E402
+from ega.bench.agreement import (  # noqa: E402
     primitive_agreement,
     stereo_visible,
 )
-from ega.vision_backends.stereo.debug import image_orientation  # noqa: E402
-from ega.vision_backends.stereo.evaluation import (  # noqa: E402
+from ega.bench.edge_errors import (  # noqa: E402
     EdgeErrors,
     by_band,
     capture_errors,
     with_rig_distance,
 )
+from ega.vision_backends.oracle import make_backend  # noqa: E402
 from ega.vision_backends.stereo.pipeline import StereoBackend  # noqa: E402
+from ega.viz.images import image_orientation  # noqa: E402
 
 
 def _run(spec: str, factor: float = 1.0):

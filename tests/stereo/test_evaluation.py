@@ -7,10 +7,10 @@ import math
 import numpy as np
 import pytest
 
+from ega.bench.agreement import agreement, has_match, rotation_angles
+from ega.bench.edge_errors import by_band, edge_errors
 from ega.geometry.oppositions import Oppositions
 from ega.primitives import PrimitiveSet
-from ega.vision_backends.stereo.agreement import agreement, has_match, rotation_angles
-from ega.vision_backends.stereo.evaluation import by_band, edge_errors
 
 C = np.zeros(3)
 

@@ -6,10 +6,8 @@ module is cheap (numpy only: no pinocchio, no MuJoCo); the model files live in `
 
 from __future__ import annotations
 
+from ega.api import EmbodimentSpec, Registry, hookimpl
 from ega.embodiments.armar3_hand.robot import CAPABILITIES, NAME, SUMMARY, Armar3Hand
-from ega.plugins.hookspecs import hookimpl
-from ega.plugins.registry import Registry
-from ega.specs import EmbodimentSpec
 
 __all__ = ["Armar3Hand", "ega_register_embodiments"]
 

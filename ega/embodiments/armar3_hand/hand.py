@@ -18,6 +18,7 @@ from functools import cached_property
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ega.api import EgaError
 from ega.embodiments.armar3_hand import params as P
 from ega.embodiments.armar3_hand.links import Link, forward
 from ega.embodiments.armar3_hand.tree import (
@@ -27,7 +28,6 @@ from ega.embodiments.armar3_hand.tree import (
     closed_configuration,
     hand,
 )
-from ega.errors import EgaError
 
 VF_DIGITS = ("thumb", "index", "middle")
 """The digits of the two virtual fingers; they share one closing angle in a preshape."""

@@ -20,8 +20,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
-from ega.robot.ik import IKOptions, IKResult
-from ega.robot.kinematics import Kinematics
+from ega.api import IKOptions, IKResult, Kinematics
 
 POSTURE_STEPS = 25
 """Null-space steps after a successful solve."""

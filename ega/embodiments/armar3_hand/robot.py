@@ -17,18 +17,15 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
+from ega.api import GraspCapabilities, Oppositions
 from ega.embodiments.armar3_hand import params as P
 from ega.embodiments.armar3_hand.hand import HAND, HandModel
 from ega.embodiments.armar3_hand.links import forward
 from ega.embodiments.armar3_hand.tree import TIP_SITES, hand, shoulder_position
-from ega.geometry.oppositions import Oppositions
-from ega.specs import GraspCapabilities
 
 if TYPE_CHECKING:
+    from ega.api import SimulationInterface, SurfaceBox, TableConfig
     from ega.embodiments.armar3_hand.posture import PostureKinematics
-    from ega.robot.collision import SurfaceBox
-    from ega.sim.embodiment import SimulationInterface
-    from ega.sim.scene import TableConfig
 
 MODEL_DIR = Path(__file__).parent / "model"
 NAME = "armar3"
@@ -173,8 +170,8 @@ class Armar3Hand:
 
     def surfaces(self) -> tuple[SurfaceBox, ...]:
         """Known surfaces for the collision filters: the floor and the counter top."""
+        from ega.api import FLOOR
         from ega.embodiments.armar3_hand.sim import counter_surface
-        from ega.robot.collision import FLOOR
 
         return (FLOOR, counter_surface(self))
 

@@ -16,16 +16,14 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
+from ega.api import HandInterface, SimulationInterface
 from ega.embodiments.armar3_hand import params as P
-from ega.sim.embodiment import HandInterface, SimulationInterface
 
 if TYPE_CHECKING:
     import mujoco
 
+    from ega.api import RigConfig, SurfaceBox, TableConfig
     from ega.embodiments.armar3_hand.robot import Armar3Hand
-    from ega.robot.collision import SurfaceBox
-    from ega.sim.rig import RigConfig
-    from ega.sim.scene import TableConfig
 
 PREFIX = "armar3/"
 
@@ -61,7 +59,7 @@ def _world(robot: Armar3Hand, p: NDArray) -> NDArray[np.float64]:
 def counter(robot: Armar3Hand) -> TableConfig:
     """The kitchen counter as the world's work surface (``Scene.table``), in the world frame
     (the base frame must not be rotated about z for this to be exact)."""
-    from ega.sim.scene import TableConfig
+    from ega.api import TableConfig
 
     c = _world(robot, np.array([*P.COUNTER_CENTRE, 0.0]))
     return TableConfig(center=(float(c[0]), float(c[1])), size=P.COUNTER_SIZE,
@@ -71,7 +69,7 @@ def counter(robot: Armar3Hand) -> TableConfig:
 def counter_surface(robot: Armar3Hand) -> SurfaceBox:
     """The counter top as a collision box for the filters
     (:class:`ega.robot.collision.SurfaceBox`)."""
-    from ega.robot.collision import SurfaceBox
+    from ega.api import SurfaceBox
 
     t = counter(robot)
     return SurfaceBox((t.center[0], t.center[1], t.height - 0.015), (*t.size, 0.03))
@@ -80,7 +78,7 @@ def counter_surface(robot: Armar3Hand) -> SurfaceBox:
 def head_rig(robot: Armar3Hand) -> RigConfig:
     """The head stereo pair (640 × 480 px, f = ``CAMERA_FOCAL``; 90 mm baseline), looking at
     the middle of the workspace."""
-    from ega.sim.rig import RigConfig
+    from ega.api import RigConfig
 
     ws = np.asarray(robot.workspace, float)
     look = 0.5 * (ws[0] + ws[1])
@@ -156,9 +154,7 @@ def simulation_interface(robot: Armar3Hand) -> SimulationInterface:
     """The :class:`SimulationInterface` of ``robot``."""
     import mujoco
 
-    from ega.execution.ftmonitor import CollisionThresholds
-    from ega.sim.builder import RobotAttachment
-    from ega.sim.place_on import region_of_box
+    from ega.api import CollisionThresholds, RobotAttachment, region_of_box
 
     names = robot.mujoco
     mass, com = _tool_inertia(str(robot.mjcf_path), names.ft_site, names.tool_bodies[0])

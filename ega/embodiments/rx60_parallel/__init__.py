@@ -6,10 +6,8 @@ module is cheap (no pinocchio, no MuJoCo); the model files live in ``model/``.
 
 from __future__ import annotations
 
+from ega.api import EmbodimentSpec, Registry, hookimpl
 from ega.embodiments.rx60_parallel.robot import CAPABILITIES, NAME, SUMMARY, Rx60Parallel
-from ega.plugins.hookspecs import hookimpl
-from ega.plugins.registry import Registry
-from ega.specs import EmbodimentSpec
 
 __all__ = ["Rx60Parallel", "ega_register_embodiments"]
 

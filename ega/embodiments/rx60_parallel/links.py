@@ -92,7 +92,7 @@ class Link:
 
     def inertial(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Centre of mass [m] and (3, 3) inertia about it [kg·m²], in the link frame."""
-        from ega.robot.rigid_body import composite_inertial
+        from ega.api import composite_inertial
 
         return composite_inertial(self.geoms, self.mass)
 

@@ -17,13 +17,11 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
+from ega.api import GraspCapabilities, Oppositions
 from ega.embodiments.rx60_parallel import params as P
-from ega.geometry.oppositions import Oppositions
-from ega.specs import GraspCapabilities
 
 if TYPE_CHECKING:
-    from ega.robot.kinematics import Kinematics
-    from ega.sim.embodiment import SimulationInterface
+    from ega.api import Kinematics, SimulationInterface
 
 MODEL_DIR = Path(__file__).parent / "model"
 
@@ -153,7 +151,7 @@ class Rx60Parallel:
     def kinematics(self) -> Kinematics:
         """Pinocchio kinematics of the arm (TCP frame, world frame = ``base_pose``); built on
         first use."""
-        from ega.robot.kinematics import Kinematics
+        from ega.api import Kinematics
 
         return Kinematics(self.urdf_path, tcp_frame=self.tcp_frame, arm_joints=self.arm_joints,
                           base_pose=self.base_pose)
@@ -166,7 +164,7 @@ class Rx60Parallel:
         Without it the collision filter saw the jaws closed at the TCP, so the edge an EGA 3 or
         4 straddles (and anything between open fingers) was always a tool collision.
         """
-        from ega.robot.kinematics import Kinematics
+        from ega.api import Kinematics
 
         g = self.gripper
         key = round(float(np.clip(aperture, g.closed_aperture, g.open_aperture)), 3)
@@ -191,6 +189,6 @@ class Rx60Parallel:
         inside-out (EGA 2) oppositions whose parents lie farther apart than the 68 mm opening;
         clips the apertures to [0, 0.068] m. ``source`` keeps the index of the core opposition.
         """
-        from ega.grasping.virtual_fingers import parallel_gripper_grasps
+        from ega.api import parallel_gripper_grasps
 
         return parallel_gripper_grasps(oppositions, self.capabilities)

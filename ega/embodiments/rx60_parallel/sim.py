@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
-from ega.sim.embodiment import HandInterface, SimulationInterface
+from ega.api import HandInterface, SimulationInterface
 
 if TYPE_CHECKING:
     import mujoco
@@ -104,8 +104,7 @@ def simulation_interface(robot: Rx60Parallel) -> SimulationInterface:
     """The :class:`SimulationInterface` of ``robot``."""
     import mujoco
 
-    from ega.sim.builder import RobotAttachment
-    from ega.sim.rig import RigConfig
+    from ega.api import RigConfig, RobotAttachment
 
     names = robot.mujoco
     mass, com = _tool_inertia(str(robot.mjcf_path), names.ft_site, names.tool_bodies[0])

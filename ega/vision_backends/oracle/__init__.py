@@ -8,9 +8,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from ega.plugins.hookspecs import hookimpl
-from ega.plugins.registry import Registry
-from ega.specs import VisionBackendSpec
+from ega.api import Registry, VisionBackendSpec, hookimpl
 from ega.vision_backends.oracle.params import NoiseParams, OracleParams
 
 if TYPE_CHECKING:

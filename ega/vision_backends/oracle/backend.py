@@ -18,11 +18,7 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from ega.errors import EgaError
-from ega.primitives import PrimitiveSet
-from ega.specs import Capture
-from ega.surfaces import SeenSurface
-from ega.timing import StageTimer
+from ega.api import Capture, EgaError, PrimitiveSet, SeenSurface, StageTimer
 from ega.vision_backends.oracle.chains import Chain, link_chains, split_by_turn, visible_runs
 from ega.vision_backends.oracle.colours import geom_rgba, model_colour_image, side_colours
 from ega.vision_backends.oracle.curves import CurveCollector, EdgeSamples

@@ -13,7 +13,7 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from ega.sim.textures import texture_mean
+from ega.api import texture_mean
 
 FloatArray = NDArray[np.float64]
 DEFAULT_RGBA = np.array([0.5, 0.5, 0.5, 1.0], dtype=np.float32)

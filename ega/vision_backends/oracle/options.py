@@ -6,7 +6,7 @@ from collections.abc import Mapping
 from dataclasses import fields, replace
 from typing import Any
 
-from ega.errors import InputError
+from ega.api import InputError
 from ega.vision_backends.oracle.params import NoiseParams, OracleParams
 
 _TRUE, _FALSE = {"1", "true", "yes", "on"}, {"0", "false", "no", "off"}

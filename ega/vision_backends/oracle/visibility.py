@@ -21,7 +21,7 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from ega.camera import CameraModel
+from ega.api import CameraModel
 
 FloatArray = NDArray[np.float64]
 

@@ -25,9 +25,7 @@ import cv2
 import numpy as np
 from numpy.typing import NDArray
 
-from ega.camera import CameraModel
-from ega.errors import InputError
-from ega.surfaces import SeenSurface
+from ega.api import CameraModel, InputError, SeenSurface
 from ega.vision_backends.stereo.params import DenseParams
 from ega.vision_backends.stereo.rectify import Rectification
 

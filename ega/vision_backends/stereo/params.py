@@ -12,7 +12,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field, fields, replace
 from typing import Any
 
-from ega.errors import InputError
+from ega.api import InputError
 
 
 @dataclass(frozen=True)

@@ -22,11 +22,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ega.camera import StereoCalibration
-from ega.errors import EgaError, InputError
-from ega.primitives import PrimitiveSet
-from ega.specs import Capture
-from ega.timing import StageTimer
+from ega.api import Capture, EgaError, InputError, PrimitiveSet, StageTimer, StereoCalibration
 from ega.vision_backends.stereo.contours import link_contours
 from ega.vision_backends.stereo.dense import (
     DenseDepth,

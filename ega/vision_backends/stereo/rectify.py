@@ -15,8 +15,7 @@ import cv2
 import numpy as np
 from numpy.typing import NDArray
 
-from ega.camera import StereoCalibration
-from ega.errors import EgaError
+from ega.api import EgaError, StereoCalibration
 
 F64 = NDArray[np.float64]
 

@@ -11,9 +11,7 @@ Importing this module is cheap (no Pinocchio, no MuJoCo, no file access).
 
 from __future__ import annotations
 
-from ega import hookimpl
-from ega.plugins.registry import Registry
-from ega.specs import EmbodimentSpec
+from ega.api import EmbodimentSpec, Registry, hookimpl
 
 from ega_panda.robot import CAPABILITIES, NAME, SUMMARY, Panda
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 from functools import cached_property
 
 import pinocchio as pin
-from ega.robot.kinematics import Kinematics
+from ega.api import Kinematics
 
 from ega_panda.model import disabled_collision_pairs
 

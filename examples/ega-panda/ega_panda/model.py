@@ -24,7 +24,7 @@ import xml.etree.ElementTree as ET
 from functools import lru_cache
 from pathlib import Path
 
-from ega.errors import EgaError
+from ega.api import EgaError
 
 from ega_panda import params as P
 

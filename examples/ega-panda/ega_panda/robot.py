@@ -14,14 +14,13 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
-from ega.geometry.oppositions import Oppositions
-from ega.specs import GraspCapabilities
+from ega.api import GraspCapabilities, Oppositions
 from numpy.typing import NDArray
 
 from ega_panda import params as P
 
 if TYPE_CHECKING:
-    from ega.sim.embodiment import SimulationInterface
+    from ega.api import SimulationInterface
 
     from ega_panda.kinematics import PandaKinematics
 
@@ -127,6 +126,6 @@ class Panda:
         inside-out (EGA 2) oppositions whose parents lie farther apart than the 80 mm opening;
         clips the apertures to [0, 0.08] m. ``source`` keeps the index of the core opposition.
         """
-        from ega.grasping.virtual_fingers import parallel_gripper_grasps
+        from ega.api import parallel_gripper_grasps
 
         return parallel_gripper_grasps(oppositions, self.capabilities)

@@ -15,7 +15,7 @@ from functools import lru_cache
 from typing import TYPE_CHECKING
 
 import numpy as np
-from ega.sim.embodiment import HandInterface, SimulationInterface
+from ega.api import HandInterface, SimulationInterface
 from numpy.typing import NDArray
 
 from ega_panda import mjcf
@@ -91,7 +91,7 @@ def _tool() -> tuple[float, tuple[float, float, float]]:
 
 def simulation_interface(robot: Panda) -> SimulationInterface:
     """The :class:`SimulationInterface` of ``robot`` (a new ``MjSpec`` each call)."""
-    from ega.sim.builder import RobotAttachment
+    from ega.api import RobotAttachment
 
     mass, com = _tool()
     attachment = RobotAttachment(mjcf.build_spec(), np.asarray(robot.base_pose, float), PREFIX,

@@ -13,8 +13,7 @@ import sys
 
 import numpy as np
 import pytest
-from ega.plugins.manager import PluginManager
-from ega.specs import Embodiment
+from ega.api import Embodiment, PluginManager
 
 from ega_panda import params as P
 from ega_panda.model import share_dir, source_urdf, urdf_path

@@ -112,7 +112,7 @@ def stereo_visible(prims: PrimitiveSet, capture: Capture,
     tangent is at least ``min_epipolar_angle`` [rad] from the image rows (the epipolar lines of
     a rectified horizontal rig; the stereo backend's ``match.min_epipolar_angle``). Contours are
     cut where primitives are dropped; pieces shorter than ``min_length`` are dropped."""
-    from ega.vision_backends.stereo.debug import image_orientation
+    from ega.viz.images import image_orientation
 
     theta = image_orientation(prims, capture)
     keep = np.abs(np.sin(theta)) >= math.sin(min_epipolar_angle)

@@ -21,8 +21,9 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
+from ega.errors import EgaError
 from ega.primitives import PrimitiveSet
-from ega.specs import Capture
+from ega.specs import Capture, ConfigurableBackend
 
 F64 = NDArray[np.float64]
 
@@ -37,9 +38,14 @@ WITHIN = 0.005
 def ground_truth_edges(capture: Capture, spacing: float = GROUND_TRUTH_SPACING) -> PrimitiveSet:
     """The oracle's exact (noise off) primitives of a simulator capture, sampled every
     ``spacing`` [m] along the true visible edges."""
-    from ega.vision_backends.oracle import OracleParams, make_backend
+    from ega.plugins.manager import get_plugin_manager
 
-    return make_backend(OracleParams(spacing=spacing, noise=None)).perceive(capture)
+    oracle = get_plugin_manager().vision_backends.get("oracle").factory()
+    if not isinstance(oracle, ConfigurableBackend):
+        raise EgaError("the registered 'oracle' backend takes no options; the edge errors "
+                       "need its exact edges (spacing, noise off)")
+    return oracle.with_options({"spacing": repr(float(spacing)), "noise": "off"}
+                               ).perceive(capture)
 
 
 @dataclass(frozen=True, eq=False)
