@@ -8,6 +8,7 @@ it, s points to the left. Flipping Θ swaps the two sides.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
@@ -96,7 +97,7 @@ class PrimitiveSet:
         cls,
         position: NDArray,
         direction: NDArray,
-        contours: list[list[int]] | tuple[NDArray, ...],
+        contours: Sequence[Sequence[int] | NDArray],
         camera_position: NDArray,
         color_left: NDArray | None = None,
         color_right: NDArray | None = None,

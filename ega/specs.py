@@ -82,7 +82,11 @@ class Embodiment(Protocol):
     """A robot and its hand, seen through two virtual fingers."""
 
     name: str
-    capabilities: GraspCapabilities
+
+    @property
+    def capabilities(self) -> GraspCapabilities:
+        """What the hand can do (apertures, EGA types, approach distance)."""
+        ...
 
     def realise(self, oppositions: Oppositions) -> Oppositions:
         """This hand's grasps for the core's oppositions (``source`` names the opposition each
@@ -202,7 +206,8 @@ class RankingContext:
 class Ranker(Protocol):
     """Scores grasps; higher is tried first."""
 
-    name: str
+    @property
+    def name(self) -> str: ...  # read-only: the built-in rankers are frozen dataclasses
 
     def score(self, grasps: Oppositions, context: RankingContext) -> NDArray[np.float64]:
         """(N,) scores of the N grasps."""

@@ -21,18 +21,25 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
+from ega.behaviour.loop import (  # noqa: F401 (re-exported: the run's public names)
+    STAGES,
+    TO_GRASP,
+    LoopParts,
+    explore,
+)
 from ega.errors import EgaError
 from ega.geometry.oppositions import Oppositions
 from ega.geometry.params import EgaParams
 from ega.grasping.grasp_sources import make_grasp_source
-from ega.grasping.rankers import checked_scores, rank
+from ega.grasping.rankers import checked_scores
+from ega.outcome import LABELS, SCENE_CHANGING  # noqa: F401 (SCENE_CHANGING re-exported)
 from ega.primitives import PrimitiveSet
 from ega.robot.carry import CarryScene, held_outline
 from ega.robot.clearance import contour_points
@@ -40,14 +47,9 @@ from ega.robot.collision import FLOOR, SurfaceBox, support_height
 from ega.robot.filters import FilterParams, GraspFilter, in_box
 from ega.robot.occupancy import OccupancyParams, Support, build_occupancy, region_of
 from ega.robot.planning import PlannerOptions
-from ega.sim.embodiment import kinematics_at
-from ega.specs import RankingContext, SeededBackend
+from ega.sim.embodiment import kinematics_at, require_simulated
+from ega.specs import SeededBackend
 from ega.timing import StageTimer
-
-STAGES = ("capture", "perception", "hypotheses", "ranking", "filtering", "execution")
-TO_GRASP = ("perception", "hypotheses", "ranking", "filtering")
-"""The stages from a capture to its chosen grasp (the images in hand to a grasp to execute)."""
-SCENE_CHANGING = ("successful", "unstable", "collision")
 
 
 @dataclass(frozen=True)
@@ -142,7 +144,7 @@ class RunSummary:
         """The ``ega.run/1`` document."""
         seconds = {"total": self.wall, **{s: self.timer.seconds.get(s, 0.0) for s in STAGES}}
         outcomes = {k: self.outcomes.get(k, 0) for k in
-                    ("successful", "unstable", "collision", "unsuccessful", "aborted")}
+                    LABELS}
         return {
             "format": "ega.run/1", "embodiment": self.config.embodiment,
             "scene": self.config.scene, "seed": self.config.seed, "attempts": self.attempts,
@@ -256,29 +258,6 @@ def left_behind(world: Any, drop_zone: NDArray, grasps: Oppositions,
                     drop_zone, nearest_objects(world, grasps.position), verdicts)
 
 
-def _given_up(grasps: Oppositions, tried: Sequence[tuple[int, NDArray]], radius: float,
-              after: int) -> NDArray[np.bool_]:
-    """(N,) grasps with at least ``after`` tried TCPs within ``radius`` [m] (none for
-    ``after`` 0)."""
-    if after <= 0 or len(tried) < after or not len(grasps):
-        return np.zeros(len(grasps), dtype=bool)
-    places = np.array([T[:3, 3] for _, T in tried])
-    d = np.linalg.norm(grasps.position[:, None, :] - places[None, :, :], axis=2)
-    return (d <= radius).sum(axis=1) >= after
-
-
-def _similar_to(grasps: Oppositions, tried: Sequence[tuple[int, NDArray]], distance: float,
-                angle: float) -> NDArray[np.bool_]:
-    """(N,) grasps that repeat a tried (EGA, TCP) within ``distance`` [m] and ``angle`` [rad]."""
-    out = np.zeros(len(grasps), dtype=bool)
-    cos_max = math.cos(angle)
-    for ega, T in tried:
-        near = np.linalg.norm(grasps.position - T[:3, 3], axis=1) <= distance
-        aligned = grasps.approach @ T[:3, 2] >= cos_max
-        out |= (grasps.ega == ega) & near & aligned
-    return out
-
-
 class Exploration:
     """One run of the behaviour (see the module docstring).
 
@@ -296,7 +275,10 @@ class Exploration:
         self.config, self.resume, self.progress, self.viewer = config, resume, progress, viewer
 
     def run(self) -> RunSummary:
-        """Run until the budget is spent or nothing is left to try."""
+        """Run until the budget is spent or nothing is left to try: build the embodiment,
+        backend, ranker, world, executor and memory from the config, then :func:`~ega.
+        behaviour.loop.explore` on them."""
+        from ega.behaviour.coverage import instance_names
         from ega.behaviour.memory import EpisodicMemory
         from ega.execution import GraspExecutor, robot_world
         from ega.plugins.manager import get_plugin_manager, make_ranker
@@ -304,11 +286,11 @@ class Exploration:
         t_start = time.perf_counter()
         cfg = self.config
         manager = get_plugin_manager()
-        embodiment = manager.embodiments.get(cfg.embodiment).factory()
+        embodiment = require_simulated(manager.embodiments.get(cfg.embodiment).factory())
         if cfg.free_gripper:
             from ega.sim.free_hand import FreeHand
 
-            embodiment = FreeHand(embodiment)
+            embodiment = require_simulated(FreeHand(embodiment))
         backend = manager.vision_backends.get(cfg.backend).factory()
         if isinstance(backend, SeededBackend):
             backend = backend.with_seed(cfg.seed)
@@ -320,8 +302,6 @@ class Exploration:
         run_id, failed = self._start(memory, world, embodiment)
         tried = [(ega, T) for ega, T, _ in failed]  # attempts that did not succeed
         collided = [(ega, T) for ega, T, label in failed if label == "collision"]
-        from ega.behaviour.coverage import instance_names
-
         summary = RunSummary(run_id, cfg, objects=len(world.objects),
                              placed=instance_names([o.name for o in world.objects]))
         self._replay_counts(memory, run_id, summary)
@@ -331,105 +311,44 @@ class Exploration:
                                      approach_distance=caps.approach_distance,
                                      planner=PlannerOptions(timeout=cfg.planner_timeout))
         source = make_grasp_source(cfg.grasp_source, embodiment, ega_params, cfg.seed)
-        failures = 0
         kin_at = kinematics_at(embodiment)
         surfaces = surfaces_of(world)
         mapped = region_of(embodiment.workspace, OccupancyParams())  # what the map covers
-        timer = summary.timer
-        last: tuple[Oppositions, list[str]] | None = None
+
+        def select(prims: PrimitiveSet, hyps: Any, grasps: Oppositions) -> tuple[Any, Any]:
+            gf = planning_filter(cfg.planning_world, prims, embodiment, kin_at, surfaces,
+                                 filter_params, relations=hyps.relations)
+            return gf.run(grasps, np.arange(len(grasps)), robot.q), gf
+
+        def execute(grasps: Oppositions, k: int, filtered: Any, gf: Any,
+                    prims: PrimitiveSet) -> Any:
+            return executor.execute(grasps.tcp[k], float(grasps.aperture[k]),
+                                    int(grasps.sense[k]), filtered.paths[k],
+                                    crossing=_crossing(grasps.tcp[k], filtered, surfaces),
+                                    carry=_carry_scene(gf, grasps, k, prims))
+
+        viewer = self.viewer
+        parts = LoopParts(
+            capture=lambda: dataclasses.replace(world.capture(), workspace=mapped),
+            perceive=backend.perceive,
+            propose=source.propose,
+            score=lambda grasps, context: checked_scores(
+                cfg.ranker, ranker.score(grasps, context), len(grasps)),
+            select=select, execute=execute,
+            recorder=MemoryRecorder(memory, run_id, world),
+            aimed_at=lambda point: nearest_object(world, point),
+            left_behind=lambda grasps, verdicts: left_behind(
+                world, robot.interface.drop_zone, grasps, verdicts),
+            rng=rng,
+            on_capture=None if viewer is None else (
+                lambda prims, grasps, filtered: viewer.capture(world, prims, grasps, filtered)),
+            on_attempt=None if viewer is None else viewer.attempt,
+            progress=self.progress)
         try:
-            while summary.attempts < cfg.attempts:
-                with timer.stage("capture"):  # the simulated camera: not the method's time
-                    capture = dataclasses.replace(world.capture(), workspace=mapped)
-                before = sum(timer.seconds.get(s, 0.0) for s in TO_GRASP)
-                with timer.stage("perception"):
-                    prims = backend.perceive(capture)
-                with timer.stage("hypotheses"):
-                    hyps = source.propose(capture, prims)
-                    grasps = hyps.grasps
-                    fresh = ~(_similar_to(grasps, tried, cfg.repeat_distance, cfg.repeat_angle)
-                              | _similar_to(grasps, collided,
-                                            cfg.repeat_distance_after_collision,
-                                            cfg.repeat_angle)
-                              | _given_up(grasps, tried, cfg.give_up_radius, cfg.give_up_after))
-                    grasps = grasps.take(fresh)
-                with timer.stage("ranking"):
-                    context = RankingContext(capture.calibration.left.position,
-                                             capture.calibration.left.optical_axis, rng)
-                    try:
-                        scores = checked_scores(cfg.ranker, ranker.score(grasps, context),
-                                                len(grasps))
-                    except EgaError:  # the run cannot go on: close it, keep what it did
-                        memory.finish_run(run_id)
-                        raise
-                    order = rank(scores)
-                    grasps, scores = grasps.take(order), scores[order]
-                with timer.stage("filtering"):
-                    gf = planning_filter(cfg.planning_world, prims, embodiment, kin_at,
-                                         surfaces, filter_params, relations=hyps.relations)
-                    filtered = gf.run(grasps, np.arange(len(grasps)), robot.q)
-                if filtered.accepted:  # a capture that chose a grasp
-                    summary.to_grasp.append(sum(timer.seconds.get(s, 0.0) for s in TO_GRASP)
-                                            - before)
-                summary.hypotheses += len(grasps)
-                summary.captures += 1
-                hyp_ids = self._store_capture(memory, run_id, capture, prims, hyps, grasps,
-                                              scores, filtered, timer)
-                if self.viewer is not None:
-                    self.viewer.capture(world, prims, grasps, filtered)
-                summary.last_funnel = filtered.funnel()
-                last = (grasps, list(filtered.verdict))
-                if not filtered.accepted:
-                    summary.stop_reason = ("nothing left to try: no hypothesis passed the "
-                                           f"filters ({summary.last_funnel})")
-                    break
-                for k in filtered.accepted:
-                    aimed_at = nearest_object(world, grasps.position[k])
-                    with timer.stage("execution"):
-                        result = executor.execute(grasps.tcp[k], float(grasps.aperture[k]),
-                                                  int(grasps.sense[k]), filtered.paths[k],
-                                                  crossing=_crossing(grasps.tcp[k], filtered,
-                                                                     surfaces),
-                                                  carry=_carry_scene(gf, grasps, k, prims))
-                    label = result.label.value
-                    truth = result.ground_truth
-                    memory.record_attempt(
-                        run_id, hyp_ids[k], label=label, reason=result.reason,
-                        truth={"lifted": truth.truth.value == "held",
-                               "object": truth.lifted_object, "nearest_object": aimed_at,
-                               **result.to_dict()["ground_truth"]},
-                        sensing={"apertures": result.apertures,
-                                 "ft_residual_max": result.to_dict()["ft_residual_max"]},
-                        timings={**result.timings, **{f"wall_{p}": s for p, s in
-                                                      result.wall.items()}},
-                        world_state=world.get_state())
-                    summary.count(label, int(grasps.ega[k]))
-                    summary.lifted += truth.truth.value == "held"
-                    summary.removed += bool(truth.in_drop_zone)
-                    if self.viewer is not None:
-                        self.viewer.attempt(k, result)
-                    if self.progress is not None:
-                        self.progress(summary.attempts, cfg.attempts, label)
-                    if label != "successful":
-                        tried.append((int(grasps.ega[k]), grasps.tcp[k]))
-                    if label == "collision":
-                        collided.append(tried[-1])
-                    failures = 0 if label == "successful" else failures + 1
-                    if label in SCENE_CHANGING or summary.attempts >= cfg.attempts or \
-                            0 < cfg.max_failures <= failures:
-                        break
-                if 0 < cfg.max_failures <= failures:
-                    summary.stop_reason = f"{failures} failures in a row"
-                    break
-            else:
-                summary.stop_reason = f"attempt budget of {cfg.attempts} spent"
-            memory.finish_run(run_id)
-            if last is not None:
-                summary.left = left_behind(world, robot.interface.drop_zone, *last)
+            return explore(cfg, parts, summary, tried, collided)
         finally:
             summary.wall = time.perf_counter() - t_start
             memory.close()
-        return summary
 
     # --- memory bookkeeping ----------------------------------------------------------------
 
@@ -475,33 +394,60 @@ class Exploration:
             summary.count(row["label"], int(row["ega"]))
             summary.lifted += row["truth_lifted"] == 1
 
-    def _store_capture(self, memory: Any, run_id: int, capture: Any, prims: Any, hyps: Any,
-                       grasps: Oppositions, scores: NDArray, filtered: Any,
-                       timer: StageTimer) -> list[int]:
+
+class MemoryRecorder:
+    """The loop's :class:`~ega.behaviour.loop.Recorder` on the episodic memory: a capture
+    with its ranked grasps, features and verdicts; an attempt with its label, reason, ground
+    truth, sensing, timings and the world state after it."""
+
+    def __init__(self, memory: Any, run_id: int, world: Any) -> None:
+        self.memory, self.run_id, self.world = memory, run_id, world
+
+    def store_capture(self, capture: Any, prims: PrimitiveSet, hyps: Any,
+                      grasps: Oppositions, scores: NDArray, filtered: Any,
+                      timer: StageTimer) -> list[int]:
+        """Store the capture; the hypothesis ids, one per grasp."""
         from ega.io.primitives_file import primitives_to_dict
         from ega.learning.features import grasp_features
 
         left = capture.calibration.left
         features = grasp_features(grasps, left.position, left.optical_axis)
-        _, ids = memory.add_capture(
-            run_id, camera={"position": left.position, "optical_axis": left.optical_axis},
+        _, ids = self.memory.add_capture(
+            self.run_id, camera={"position": left.position, "optical_axis": left.optical_axis},
             counts={**hyps.counts, "hypotheses": len(grasps)}, filter_counts=filtered.counts,
             timings={**timer.seconds, **{f"filter_{k}": v for k, v in
                                          filtered.timer.seconds.items()}},
             grasps=grasps, scores=scores, features=features, verdicts=filtered.verdict,
-            primitives=primitives_to_dict(prims), surface=self._stored_surface(prims, filtered))
-        return ids
+            primitives=primitives_to_dict(prims), surface=stored_surface(prims, filtered))
+        return list(ids)
 
-    @staticmethod
-    def _stored_surface(prims: PrimitiveSet, filtered: Any) -> Any:
-        """The capture's seen surface, cropped to the image of the occupancy map's region."""
-        from ega.behaviour.memory import crop_surface
+    def record_attempt(self, hypothesis_id: int, result: Any, aimed_at: str | None) -> None:
+        """Store one executed attempt."""
+        truth = result.ground_truth
+        as_dict = result.to_dict()
+        self.memory.record_attempt(
+            self.run_id, hypothesis_id, label=result.label.value, reason=result.reason,
+            truth={"lifted": truth.truth.value == "held", "object": truth.lifted_object,
+                   "nearest_object": aimed_at, **as_dict["ground_truth"]},
+            sensing={"apertures": result.apertures,
+                     "ft_residual_max": as_dict["ft_residual_max"]},
+            timings={**result.timings, **{f"wall_{p}": s for p, s in result.wall.items()}},
+            world_state=self.world.get_state())
 
-        if prims.surface is None:
-            return None
-        occ = getattr(filtered, "occupancy", None)
-        window = None if occ is None else prims.surface.window_of(occ.lower, occ.upper)
-        return crop_surface(prims.surface, window)
+    def finish(self) -> None:
+        """Mark the run finished."""
+        self.memory.finish_run(self.run_id)
+
+
+def stored_surface(prims: PrimitiveSet, filtered: Any) -> Any:
+    """The capture's seen surface, cropped to the image of the occupancy map's region."""
+    from ega.behaviour.memory import crop_surface
+
+    if prims.surface is None:
+        return None
+    occ = getattr(filtered, "occupancy", None)
+    window = None if occ is None else prims.surface.window_of(occ.lower, occ.upper)
+    return crop_surface(prims.surface, window)
 
 
 def _crossing(tcp: NDArray[np.float64], filtered: Any, surfaces: list[SurfaceBox]

@@ -26,10 +26,10 @@ from ega.camera import CameraModel
 from ega.errors import InputError
 from ega.geometry.oppositions import SENSE_NAMES, Oppositions
 from ega.learning.features import FEATURE_NAMES
+from ega.outcome import LABELS  # noqa: F401 (re-exported)
 from ega.surfaces import SeenSurface, decode_depth, encode_depth
 
 SCHEMA_VERSION = 2
-LABELS = ("successful", "unstable", "unsuccessful", "collision", "aborted")
 """Sensed attempt labels; ``aborted`` = the attempt could not be carried out (no IK on the way,
 a diverging simulation): not a grasp outcome, left out of learning."""
 

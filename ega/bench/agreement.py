@@ -114,6 +114,7 @@ def stereo_visible(prims: PrimitiveSet, capture: Capture,
     cut where primitives are dropped; pieces shorter than ``min_length`` are dropped."""
     from ega.viz.images import image_orientation
 
+    assert prims.pixel is not None  # PrimitiveSet.__post_init__ fills it
     theta = image_orientation(prims, capture)
     keep = np.abs(np.sin(theta)) >= math.sin(min_epipolar_angle)
     new_index = np.cumsum(keep) - 1

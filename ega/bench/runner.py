@@ -1,8 +1,8 @@
 """Run a bench: every round in a fresh ``spawn`` process, W at a time, and merge the summaries.
 
 Each round runs in its own process even when ``workers`` is 1 (a pool with
-``maxtasksperchild=1``): OMPL's random generator can be seeded only once per process, so a
-process that planned before would plan differently. A round depends on nothing but its
+``maxtasksperchild=1``): it shares nothing with another round (the sampled reach, the filter
+caches, the simulator; OMPL is seeded before every plan anyway). A round depends on nothing but its
 :class:`~ega.bench.protocols.Round`, so a bench gives the same attempts with any number of
 workers (only the timings differ).
 """
@@ -17,8 +17,9 @@ from pathlib import Path
 from typing import Any
 
 from ega.bench.protocols import Round
+from ega.outcome import LABELS
 
-OUTCOMES = ("successful", "unstable", "unsuccessful", "collision", "aborted")
+OUTCOMES = LABELS
 
 
 def run_round(job: Round) -> dict[str, Any]:

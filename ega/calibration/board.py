@@ -244,8 +244,12 @@ def calibrate_stereo(left: Sequence[str], right: Sequence[str], board: tuple[int
     T_rl = np.eye(4)
     T_rl[:3, :3], T_rl[:3, 3] = R, np.asarray(T).reshape(3)
     w, h = size
-    calib = StereoCalibration(CameraModel(K1, w, h, np.eye(4), D1.reshape(-1)),
-                              CameraModel(K2, w, h, np.linalg.inv(T_rl), D2.reshape(-1)))
+    f64 = np.float64
+    calib = StereoCalibration(
+        CameraModel(np.asarray(K1, dtype=f64), w, h, np.eye(4),
+                    np.asarray(D1, dtype=f64).reshape(-1)),
+        CameraModel(np.asarray(K2, dtype=f64), w, h, np.asarray(np.linalg.inv(T_rl), dtype=f64),
+                    np.asarray(D2, dtype=f64).reshape(-1)))
     per_view = _per_view_rms(obj, pts_l, pts_r, rvecs, tvecs, K1, D1, K2, D2, R, T)
     cover = (coverage(pts_l, size, p.coverage_grid), coverage(pts_r, size, p.coverage_grid))
     warnings = [f"the board covered {c:.0%} of the {name} image (cells of a "

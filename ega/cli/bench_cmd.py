@@ -8,8 +8,9 @@ import click
 
 from ega.bench.protocols import VARIANTS as VARIANT_NAMES
 from ega.cli.base import LOOK_CHOICES, echo_json
+from ega.outcome import LABELS
 
-OUTCOMES = ("successful", "unstable", "unsuccessful", "collision", "aborted")
+OUTCOMES = LABELS
 
 
 def _progress(summary: dict[str, Any], done: int, total: int) -> None:

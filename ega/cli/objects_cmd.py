@@ -20,7 +20,7 @@ def objects(ctx: click.Context, as_json: bool) -> None:
         return
     from ega.sim import library
 
-    rows = []
+    rows: list[dict[str, Any]] = []
     for name in library.names():
         o = library.get(name)
         rows.append({"name": name, "mass": o.mass, "size": [round(float(s), 4) for s in o.size],

@@ -99,6 +99,7 @@ def _run_backend(backend: VisionBackend, capture: Any, debug: bool
         return prims, inner, None
     import numpy as np
 
+    assert prims.pixel is not None  # PrimitiveSet.__post_init__ fills it
     if len(prims) and not np.isfinite(prims.pixel).any():
         return prims, inner, None
     from ega.viz.images import primitive_views

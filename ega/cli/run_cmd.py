@@ -7,8 +7,7 @@ import sys
 import click
 
 from ega.cli.base import LOOK_CHOICES, echo_json
-
-LABELS = ("successful", "unstable", "unsuccessful", "collision", "aborted")
+from ega.outcome import LABELS  # noqa: F401 (re-exported)
 
 
 def _progress(done: int, budget: int, label: str) -> None:

@@ -148,7 +148,8 @@ class MotionRunner:
         move = 0.0 if path is None else path.duration
         total = (duration or 0.0) if path is None else move + settle
         n = max(1, int(round(total / self.dt)))
-        targets = None if path is None else path.sample(np.arange(1, n + 1) * self.dt)
+        targets = (None if path is None
+                   else path.sample(np.arange(1, n + 1, dtype=np.float64) * self.dt))
         keep = int(round(sample_last / self.dt))
         fmax = tmax = 0.0
         last_ap, still_for = r.aperture(), 0.0
@@ -160,6 +161,7 @@ class MotionRunner:
             if monitor is not None or keep:
                 res = self.monitor.residual(monitor or "free")
                 if keep and k >= n - keep:
+                    assert self.monitor._filtered is not None  # residual() just filtered
                     stats.samples.append(self.monitor._filtered.copy())
                 if monitor is not None:
                     fmax, tmax = max(fmax, res[0]), max(tmax, res[1])

@@ -20,18 +20,7 @@ from dataclasses import asdict, dataclass, field
 from enum import StrEnum
 from typing import Any
 
-
-class Outcome(StrEnum):
-    """Sensed label of a grasp attempt (value = the paper's word)."""
-
-    SUCCESSFUL = "successful"
-    UNSTABLE = "unstable"
-    UNSUCCESSFUL = "unsuccessful"
-    COLLISION = "collision"
-    ABORTED = "aborted"
-
-
-PAPER_LABELS = (Outcome.SUCCESSFUL, Outcome.UNSTABLE, Outcome.UNSUCCESSFUL, Outcome.COLLISION)
+from ega.outcome import PAPER_LABELS, Outcome  # noqa: F401 (the one enum; re-exported)
 
 
 class Truth(StrEnum):

@@ -7,6 +7,7 @@
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Sequence
 from functools import cached_property
 from pathlib import Path
 
@@ -135,7 +136,7 @@ class SimRobot:
         """Arm position targets [rad]."""
         self.world.data.ctrl[self.arm_ctrl] = q
 
-    def command_hand(self, ctrl: tuple[float, ...] | list[float]) -> None:
+    def command_hand(self, ctrl: Sequence[float]) -> None:
         """Hand actuator controls."""
         self.world.data.ctrl[self.hand_ctrl] = np.asarray(ctrl, float)
 

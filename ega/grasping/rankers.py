@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -10,7 +11,7 @@ from numpy.typing import NDArray
 from ega.geometry.oppositions import Oppositions
 from ega.plugins.hookspecs import hookimpl
 from ega.plugins.registry import Registry
-from ega.specs import RankerSpec, RankingContext
+from ega.specs import Ranker, RankerSpec, RankingContext
 
 WORLD_DOWN = np.array([0.0, 0.0, -1.0])
 
@@ -74,8 +75,8 @@ def rank(scores: NDArray) -> NDArray[np.int64]:
     return np.argsort(-q, kind="stable")
 
 
-def _no_argument(cls: type) -> object:
-    def factory(argument: str | None) -> object:
+def _no_argument(cls: Callable[[], Ranker]) -> Callable[[str | None], Ranker]:
+    def factory(argument: str | None) -> Ranker:
         if argument:
             from ega.errors import EgaError
 

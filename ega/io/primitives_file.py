@@ -63,8 +63,8 @@ def primitives_from_dict(data: dict[str, Any], source: str = "<primitives>") -> 
     if with_pixel:
         pixel[with_pixel] = vectors(source, [items[k] for k in with_pixel], "pixel", "primitives",
                                     2)
-    sigmas = {name: _optional_sigma(source, items, name)
-              for name in ("direction_sigma", "position_sigma")}
+    direction_sigma = _optional_sigma(source, items, "direction_sigma")
+    position_sigma = _optional_sigma(source, items, "position_sigma")
     contours = data.get("contours", [])
     if not isinstance(contours, list):
         raise InputError(source, "contours", "expected a list of lists of primitive indices")
@@ -89,7 +89,8 @@ def primitives_from_dict(data: dict[str, Any], source: str = "<primitives>") -> 
         contours=tuple(checked),
         camera_position=camera_position,
         pixel=pixel,
-        **sigmas,
+        direction_sigma=direction_sigma,
+        position_sigma=position_sigma,
     )
 
 
@@ -113,6 +114,7 @@ def _optional_sigma(source: str, items: list[Any], name: str) -> np.ndarray | No
 
 def primitives_to_dict(prims: PrimitiveSet) -> dict[str, Any]:
     """The JSON object of a primitives file."""
+    assert prims.pixel is not None  # PrimitiveSet.__post_init__ fills it
     items = []
     for k in range(len(prims)):
         item: dict[str, Any] = {

@@ -14,8 +14,9 @@ from numpy.typing import NDArray
 from ega.errors import EgaError
 from ega.learning.features import FEATURE_NAMES
 from ega.learning.rbf import RBFNetwork, RBFParams, train
+from ega.outcome import PAPER_LABELS
 
-EVALUATED = ("successful", "unstable", "unsuccessful", "collision")
+EVALUATED = PAPER_LABELS
 """Labels of attempts that were carried out (``aborted`` ones were not, and are ignored)."""
 
 

@@ -21,12 +21,12 @@ import pluggy
 
 from ega.errors import EgaError
 from ega.plugins import hookspecs
-from ega.plugins.registry import Registry
+from ega.plugins.registry import Named, Registry
 from ega.specs import EmbodimentSpec, RankerSpec, VisionBackendSpec
 
 ENTRY_POINT_GROUP = "ega"
 BUILTIN_DISTRIBUTION = "ega-grasp"
-S = TypeVar("S")
+S = TypeVar("S", bound=Named)
 
 
 @dataclass(frozen=True)

@@ -5,7 +5,9 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-OUTCOMES = ("successful", "unstable", "unsuccessful", "collision", "aborted")
+from ega.outcome import LABELS
+
+OUTCOMES = LABELS
 COLOURS = {"successful": "#2ca02c", "unstable": "#ffbf00", "unsuccessful": "#7f7f7f",
            "collision": "#d62728", "aborted": "#9467bd"}
 

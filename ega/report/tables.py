@@ -22,8 +22,8 @@ from pathlib import Path
 from typing import Any
 
 from ega.errors import EgaError, InputError
+from ega.outcome import LABELS  # noqa: F401 (re-exported)
 
-LABELS = ("successful", "unstable", "unsuccessful", "collision", "aborted")
 FUNNEL = ("hypotheses", "outside_roi", "no_room", "unreachable", "tool_collision", "no_path",
           "accepted", "not_evaluated")
 """Table 1 rows, in the filters' order (``not_evaluated``: left once 5 were accepted)."""

@@ -6,11 +6,12 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
+from ega.outcome import LABELS
 from ega.report.tables import FUNNEL
 
 SHORT = {"successful": "succ", "unstable": "unst", "unsuccessful": "fail", "collision": "coll",
          "aborted": "abrt"}
-OUTCOMES = ("successful", "unstable", "unsuccessful", "collision", "aborted")
+OUTCOMES = LABELS
 
 
 def table(title: str, header: Sequence[str], rows: Sequence[Sequence[Any]],

@@ -202,6 +202,7 @@ class GraspFilter:
                 continue
             if seen and checked < len(queue) and k == queue[checked]:
                 if checked % ROOM_BATCH == 0:
+                    assert self.occupancy is not None and self.primitives is not None  # seen
                     with timer.stage("room"):
                         batch = queue[checked:checked + ROOM_BATCH]
                         room[batch] = has_room(grasps.take(batch), self.occupancy,
@@ -217,6 +218,7 @@ class GraspFilter:
             A = approach_pose(T, self.params.approach_distance)
             with timer.stage("tool_collision"):  # the tool's pose is the TCP's: no IK needed
                 if seen:
+                    assert self.primitives is not None
                     own = own_contour_points(grasps, int(k), self.primitives)
                     hit = world.tool_in_collision_at(T, own, self.contact_radius,
                                                      sweep=self.params.approach_distance)
@@ -238,7 +240,7 @@ class GraspFilter:
                 continue
             q_app[k], q_grasp[k] = first.q, q_end
             with timer.stage("path"):
-                plan = plan_path(lambda q, w=world: not w.in_collision(q), q_current, first.q,
+                plan = plan_path(_collision_free(world), q_current, first.q,
                                  kin.lower, kin.upper, self.params.planner)
             if not plan.success:
                 verdict[k] = NO_PATH
@@ -248,6 +250,11 @@ class GraspFilter:
             accepted.append(int(k))
         return FilterResult(verdict.astype(str), q_app, q_grasp, paths, accepted, timer,
                             self.occupancy)
+
+
+def _collision_free(world: CollisionWorld) -> Callable[[NDArray], bool]:
+    """The validity test of a path in ``world``: True where the robot hits nothing."""
+    return lambda q: not world.in_collision(q)
 
 
 def _straight_end(kin: Kinematics, q_approach: NDArray, T: NDArray) -> NDArray | None:

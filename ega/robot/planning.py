@@ -29,9 +29,10 @@ class PlannerOptions:
     """Waypoints of the returned path (after interpolation)."""
     check_straight_first: bool = True
     """Try the straight joint-space segment before planning (it often is free)."""
-    seed: int = 0
-    """Seed of OMPL's random generator, set once per process before the first plan (OMPL
-    allows no reseeding later), so the same sequence of queries gives the same paths."""
+    seed: int = 1
+    """Seed of OMPL's random generator, set before every plan (``ompl.util.RNG.setSeed``;
+    each plan's samplers are created after it), so a query gives the same path whatever was
+    planned before it in the process. OMPL ignores 0, so 0 is taken as 1."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -78,20 +79,14 @@ def plan_path(is_valid: Callable[[NDArray], bool], start: ArrayLike, goal: Array
     return PlanResult(path, time.perf_counter() - t0)
 
 
-_SEEDED = False
-
-
 def _rrt_connect(is_valid: Callable[[NDArray], bool], a: NDArray, b: NDArray, lo: NDArray,
                  hi: NDArray, options: PlannerOptions) -> NDArray | None:
     from ompl import base as ob
     from ompl import geometric as og
     from ompl import util as ou
 
-    ou.setLogLevel(ou.LogLevel.LOG_NONE)
-    global _SEEDED
-    if not _SEEDED:
-        ou.RNG.setSeed(options.seed)
-        _SEEDED = True
+    ou.setLogLevel(ou.LogLevel.LOG_NONE)  # also silences "changing the seed now ..."
+    ou.RNG.setSeed(max(1, int(options.seed)))
     n = len(a)
     space = ob.RealVectorStateSpace(n)
     bounds = ob.RealVectorBounds(n)

@@ -101,7 +101,8 @@ def hand_subtree(urdf_root: ET.Element, last_joint: str
 
 
 def hand_urdf(urdf_path: Path, last_joint: str, T_root_tcp: NDArray[np.float64],
-              limits: NDArray[np.float64], speeds: Sequence[float], name: str) -> str:
+              limits: NDArray[np.float64], speeds: Sequence[float] | NDArray[np.float64],
+              name: str) -> str:
     """The free hand's URDF text: the virtual chain (``limits`` (6, 2), ``speeds`` (6,)) and the
     links below ``last_joint`` of ``urdf_path``; ``T_root_tcp`` (4, 4) is the TCP in the hand's
     root link. Relative mesh paths are made absolute (``package://`` ones are kept)."""

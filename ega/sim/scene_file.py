@@ -76,6 +76,12 @@ class _Reader:
                            f"got {list(v)}")
         return tuple(float(a) for a in v)
 
+    def vector3(self, key: str, default: Any = None, unit: bool = False
+                ) -> tuple[float, float, float]:
+        """:meth:`vector` of exactly three numbers."""
+        x, y, z = self.vector(key, (3,), default, unit)
+        return x, y, z
+
 
 MASS = (0.005, 50.0, "kg")
 """Object masses a scene may give: a paper clip to a heavy box (the library's heaviest: 15 kg)."""
@@ -127,7 +133,7 @@ def _object(source: str, base: Path, i: int, entry: Any) -> Placement:
         r.fail("", "expected exactly one of 'library' or 'mesh'")
     mass = r.number("mass", positive=True, within=MASS) if "mass" in t else None
     friction = r.number("friction", positive=True, within=FRICTION) if "friction" in t else None
-    color = r.vector("color", (3,), unit=True) if "color" in t else None
+    color = r.vector3("color", unit=True) if "color" in t else None
     if "library" in t:
         for key in ("scale", "decompose"):
             if key in t:

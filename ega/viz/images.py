@@ -132,6 +132,7 @@ def primitive_views(prims: PrimitiveSet, capture: Capture) -> dict[str, U8]:
     cam = capture.calibration.left
     left = capture.left if capture.left is not None else \
         np.zeros((cam.height, cam.width, 3), np.uint8)
+    assert prims.pixel is not None  # PrimitiveSet.__post_init__ fills it
     theta = image_orientation(prims, capture)
     return {"primitives": draw_primitives(left, prims.pixel, theta),
             "contours": draw_contours(left, prims.pixel, prims.contours)}

@@ -5,7 +5,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ega.behaviour.exploration import RunConfig, _given_up, _similar_to
+from ega.behaviour.exploration import RunConfig
+from ega.behaviour.loop import given_up as _given_up
+from ega.behaviour.loop import similar_to as _similar_to
 from ega.geometry.oppositions import Oppositions
 
 

@@ -141,6 +141,28 @@ def test_planner_finds_a_valid_path_around_a_wall(robot, kin_at):
     assert not any(world.in_collision(q) for q in dense)
 
 
+def test_a_query_plans_the_same_path_whatever_came_before(robot, kin_at):
+    """OMPL is seeded before every plan (``PlannerOptions.seed``), so a second run in one
+    process plans as the first did; another seed plans otherwise."""
+    kin = kin_at(0.03)
+    wall = np.array([[0.45, y, z] for y in np.linspace(-0.3, 0.3, 30)
+                     for z in np.linspace(0.0, 0.3, 14)])
+    world = CollisionWorld(kin, [FLOOR], points=wall, reference=robot.home)
+    goal = kin.ik(down_grasp(0.56, 0.0, 0.12), seed=robot.home)
+    other = kin.ik(down_grasp(0.50, 0.1, 0.10), seed=robot.home)
+
+    def plan(q_goal, seed=1):
+        options = PlannerOptions(timeout=3.0, check_straight_first=False, seed=seed)
+        return plan_path(lambda q: not world.in_collision(q), robot.home, q_goal, kin.lower,
+                         kin.upper, options).path
+
+    first = plan(goal.q)
+    plan(other.q)  # something else planned in between
+    np.testing.assert_array_equal(plan(goal.q), first)
+    reseeded = plan(goal.q, seed=2)
+    assert reseeded.shape != first.shape or not np.allclose(reseeded, first)
+
+
 def test_filters_in_order_and_stop_at_max_accepted(robot, kin_at):
     tcps = [
         down_grasp(0.45, 0.0, 0.10),      # fine

@@ -14,7 +14,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike
 
 from ega.embodiments.armar3_hand import params as P
 from ega.embodiments.armar3_hand.links import Geom, Link
@@ -45,7 +45,7 @@ def _v(xs) -> str:
     return " ".join(_f(float(x)) for x in xs)
 
 
-def rpy(R: NDArray) -> tuple[float, float, float]:
+def rpy(R: ArrayLike) -> tuple[float, float, float]:
     """URDF roll-pitch-yaw of ``R`` = Rz(yaw)·Ry(pitch)·Rx(roll) [rad]."""
     R = np.asarray(R, float)
     pitch = float(np.arcsin(-np.clip(R[2, 0], -1.0, 1.0)))
@@ -54,7 +54,7 @@ def rpy(R: NDArray) -> tuple[float, float, float]:
     return float(np.arctan2(-R[1, 2], R[1, 1])), pitch, 0.0
 
 
-def quat(R: NDArray) -> tuple[float, float, float, float]:
+def quat(R: ArrayLike) -> tuple[float, float, float, float]:
     """Unit quaternion (w, x, y, z) of the rotation matrix ``R`` (Shepperd's method: the
     largest of 1 + trace and the diagonal picks the stable formula)."""
     R = np.asarray(R, float)

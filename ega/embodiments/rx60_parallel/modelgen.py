@@ -160,6 +160,7 @@ def _mjcf_body(link: Link, depth: int) -> list[str]:
         out.append(f'{ind}  <site name="ft" size="0.005" rgba="1 0 1 1"/>')
     for c in link.children:
         if c.name == "tcp":  # the TCP is a site, not a body
+            assert c.joint is not None  # only the root link has no joint
             out.append(f'{ind}  <site name="tcp" pos="{_v(c.joint.origin)}" size="0.004" '
                        f'rgba="1 0 0 1"/>')
         else:

@@ -178,7 +178,8 @@ def _strongest(channels: tuple[tuple[F32, F32, F32], ...]) -> Monogenic:
         # OpenCV's masked copy, in place: several times faster than np.copyto(where=...)
         best = [np.asarray(cv2.copyTo(src, better, dst))
                 for dst, src in zip(best, (g, g1, g2, a), strict=True)]
-    return Monogenic(*best)
+    even, r1, r2, amplitude = best
+    return Monogenic(even, r1, r2, amplitude)
 
 
 @lru_cache(maxsize=8)

@@ -107,6 +107,7 @@ def _near_side(rect: Rectification, pl: Primitives2D, left: NDArray[np.uint8],
     if r.near_side_agreement >= 0:
         with np.errstate(invalid="ignore"):
             good &= np.abs(d - high) <= r.near_side_agreement
+    assert p.match.z_range is not None  # resolved by with_search_depths
     return at_disparities(rect.P1, pl, rest[good], d[good], full,
                           r.near_side_offset * normal[good], rect.focal, rect.baseline,
                           p.match.z_range, r)
@@ -252,6 +253,7 @@ class StereoBackend:
             left, right = rect.apply(left, right)
         p = with_search_depths(p, rect, capture.workspace, left.shape[1],
                                capture.calibration.depth_range)
+        assert p.match.z_range is not None  # with_search_depths resolves it
         # the dense matcher and the two images' filter → idim → primitives chains are
         # independent: run them side by side (OpenCV and numpy's large array operations
         # release the GIL), or one after the other where the process has a single CPU. Each
