@@ -15,7 +15,8 @@ Sections:
 - **errors** — :class:`EgaError` (a one-line message for the user), :class:`InputError`
   (names the file and the field), :class:`UnknownNameError`;
 - **what plugins register and receive** — the protocols :class:`Embodiment`,
-  :class:`VisionBackend`, :class:`Ranker`, their specs, :class:`GraspCapabilities`,
+  :class:`VisionBackend`, :class:`Ranker`, :class:`GraspSource` (with its
+  :class:`Proposal`), their specs, :class:`GraspCapabilities`,
   :class:`Capture`, :class:`RankingContext`; a backend's optional features, each a protocol
   the core checks with ``isinstance``: :class:`ConfigurableBackend` (``-o KEY=VALUE``),
   :class:`SeededBackend` (noise seeded per run), :class:`DebugViewsBackend` (debug images);
@@ -37,8 +38,53 @@ from __future__ import annotations
 import importlib
 from typing import TYPE_CHECKING, Any
 
-if TYPE_CHECKING:
-    pass
+if TYPE_CHECKING:  # the names for type checkers and IDEs (`X as X`: re-exported)
+    from ega.camera import CameraModel as CameraModel
+    from ega.camera import StereoCalibration as StereoCalibration
+    from ega.errors import EgaError as EgaError
+    from ega.errors import InputError as InputError
+    from ega.errors import UnknownNameError as UnknownNameError
+    from ega.execution.ftmonitor import CollisionThresholds as CollisionThresholds
+    from ega.geometry.oppositions import Oppositions as Oppositions
+    from ega.grasping.virtual_fingers import parallel_gripper_grasps as parallel_gripper_grasps
+    from ega.plugins.hookspecs import hookimpl as hookimpl
+    from ega.plugins.manager import PluginManager as PluginManager
+    from ega.plugins.registry import Registry as Registry
+    from ega.primitives import PrimitiveSet as PrimitiveSet
+    from ega.robot.collision import FLOOR as FLOOR
+    from ega.robot.collision import SurfaceBox as SurfaceBox
+    from ega.robot.ik import IKOptions as IKOptions
+    from ega.robot.ik import IKResult as IKResult
+    from ega.robot.kinematics import Kinematics as Kinematics
+    from ega.robot.rigid_body import composite_inertial as composite_inertial
+    from ega.sim.builder import RobotAttachment as RobotAttachment
+    from ega.sim.embodiment import HandInterface as HandInterface
+    from ega.sim.embodiment import SimulatedEmbodiment as SimulatedEmbodiment
+    from ega.sim.embodiment import SimulationInterface as SimulationInterface
+    from ega.sim.place_on import region_of_box as region_of_box
+    from ega.sim.rig import RigConfig as RigConfig
+    from ega.sim.scene import TableConfig as TableConfig
+    from ega.sim.textures import texture_mean as texture_mean
+    from ega.specs import Capture as Capture
+    from ega.specs import ConfigurableBackend as ConfigurableBackend
+    from ega.specs import DebugViewsBackend as DebugViewsBackend
+    from ega.specs import Embodiment as Embodiment
+    from ega.specs import EmbodimentSpec as EmbodimentSpec
+    from ega.specs import GraspCapabilities as GraspCapabilities
+    from ega.specs import GraspSource as GraspSource
+    from ega.specs import GraspSourceSpec as GraspSourceSpec
+    from ega.specs import Proposal as Proposal
+    from ega.specs import Ranker as Ranker
+    from ega.specs import RankerSpec as RankerSpec
+    from ega.specs import RankingContext as RankingContext
+    from ega.specs import SeededBackend as SeededBackend
+    from ega.specs import VisionBackend as VisionBackend
+    from ega.specs import VisionBackendSpec as VisionBackendSpec
+    from ega.surfaces import SeenSurface as SeenSurface
+    from ega.timing import StageTimer as StageTimer
+    from ega.viz.images import draw_contours as draw_contours
+    from ega.viz.images import draw_matches as draw_matches
+    from ega.viz.images import draw_primitives as draw_primitives
 
 _EXPORTS: dict[str, str] = {
     # plugins
@@ -58,6 +104,9 @@ _EXPORTS: dict[str, str] = {
     "Ranker": "ega.specs",
     "RankerSpec": "ega.specs",
     "RankingContext": "ega.specs",
+    "GraspSource": "ega.specs",
+    "GraspSourceSpec": "ega.specs",
+    "Proposal": "ega.specs",
     "Capture": "ega.specs",
     # data
     "PrimitiveSet": "ega.primitives",

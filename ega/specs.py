@@ -184,6 +184,54 @@ class VisionBackendSpec:
     metadata: dict[str, Any] = field(default_factory=dict, compare=False)
 
 
+# --- grasp sources ------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, eq=False)
+class Proposal:
+    """One capture's candidates from a grasp source.
+
+    Attributes:
+        grasps: the embodiment's grasps, in the source's order (best first where it has one).
+        counts: what the source counted (stored in ``captures.counts``; Table 2 for ``ega``).
+        relations: the contour relations the source computed (:class:`ega.geometry.contours.
+            ContourRelations`), reused for the faces of the planning world; None if it has
+            none.
+    """
+
+    grasps: Oppositions
+    counts: dict[str, int]
+    relations: Any = None
+
+
+@runtime_checkable
+class GraspSource(Protocol):
+    """Candidate grasps of one capture (``RunConfig.grasp_source``)."""
+
+    @property
+    def name(self) -> str:
+        """The config value that named it."""
+        ...
+
+    def propose(self, capture: Capture, primitives: PrimitiveSet) -> Proposal:
+        """The embodiment's candidate grasps for ``capture``."""
+        ...
+
+
+@dataclass(frozen=True)
+class GraspSourceSpec:
+    """Registered by ``ega_register_grasp_sources``. ``factory(argument, embodiment,
+    ega_params, seed)`` builds the source: ``argument`` is what follows ``NAME:`` in the config
+    value (None without one; a bad one raises :class:`~ega.errors.EgaError` naming the valid
+    ones), ``ega_params`` the hand's thresholds (:meth:`ega.geometry.params.EgaParams.
+    for_hand`), ``seed`` the run's."""
+
+    name: str
+    summary: str
+    factory: Callable[[str | None, Embodiment, Any, int], GraspSource]
+    metadata: dict[str, Any] = field(default_factory=dict, compare=False)
+
+
 # --- rankers ------------------------------------------------------------------------------------
 
 

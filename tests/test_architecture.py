@@ -40,3 +40,32 @@ def test_importing_the_api_loads_neither_mujoco_nor_pinocchio():
             "print(sorted(m for m in ('mujoco', 'pinocchio', 'coal', 'ompl') if m in sys.modules))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"
+
+
+def test_type_checkers_see_the_api_names_from_where_they_load():
+    """``ega.api`` loads names lazily; its ``if TYPE_CHECKING:`` imports give type checkers
+    and IDEs the same names, from the same modules."""
+    import ast
+
+    import ega.api as api
+
+    tree = ast.parse((ROOT / "ega" / "api.py").read_text())
+    block = next(n for n in tree.body if isinstance(n, ast.If)
+                 and getattr(n.test, "id", "") == "TYPE_CHECKING")
+    typed = {a.name: node.module for node in block.body if isinstance(node, ast.ImportFrom)
+             for a in node.names}
+    assert typed == api._EXPORTS
+
+
+def test_the_third_party_example_imports_ega_only_through_the_api():
+    import ast
+
+    found = []
+    for path in sorted((ROOT / "examples" / "ega-panda").rglob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and node.module and \
+                    (node.module == "ega" or node.module.startswith("ega.")):
+                found.append((path.name, node.module))
+            elif isinstance(node, ast.Import):
+                found += [(path.name, a.name) for a in node.names if a.name.startswith("ega.")]
+    assert found and {module for _, module in found} == {"ega.api"}, found

@@ -6,16 +6,23 @@ import json
 import os
 import subprocess
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
 from plugin_fixtures import EMBODIMENT_PLUGIN, forget_modules, make_distribution
 
 from ega import hookimpl
-from ega.errors import DuplicateNameError, RegistrationError, UnknownNameError
+from ega.errors import DuplicateNameError, EgaError, RegistrationError, UnknownNameError
 from ega.plugins.manager import PluginManager
 from ega.plugins.registry import Registry
-from ega.specs import EmbodimentSpec, RankerSpec, VisionBackendSpec
+from ega.specs import (
+    EmbodimentSpec,
+    GraspSource,
+    GraspSourceSpec,
+    RankerSpec,
+    VisionBackendSpec,
+)
 
 BROKEN_ON_IMPORT = "raise ImportError('missing dependency: libfoo')\n"
 
@@ -286,6 +293,27 @@ class _InProcess:
         self.seen.append(register)
         register.add(RankerSpec("inproc", "in-process ranker", lambda a: None))
 
+    @hookimpl
+    def ega_register_grasp_sources(self, register):
+        self.seen.append(register)
+        register.add(GraspSourceSpec("inproc", "in-process grasp source", _InProcessSource))
+
+
+@dataclass
+class _InProcessSource:
+    """A grasp source that proposes nothing, remembering how it was made."""
+
+    argument: str | None
+    embodiment: object
+    ega_params: object
+    seed: int
+    name: str = "inproc"
+
+    def propose(self, capture, primitives):
+        from ega.api import Oppositions, Proposal
+
+        return Proposal(Oppositions.empty(), {"seen": 1})
+
 
 @pytest.fixture
 def inproc():
@@ -312,6 +340,46 @@ def test_hook_ega_register_rankers(inproc):
     assert {"inproc", "verticality", "random"} <= set(manager.rankers.names())
     manager.remove_plugin("inproc")
     assert "inproc" not in manager.rankers
+
+
+def test_hook_ega_register_grasp_sources(inproc, monkeypatch):
+    """A plugin's grasp source is built from a run's config value like the built-ins."""
+    from ega.geometry.params import EgaParams
+    from ega.grasping import grasp_sources
+    from ega.plugins import manager as manager_module
+
+    manager, plugin = inproc
+    assert {"ega", "antipodal", "inproc"} <= set(manager.grasp_sources.names())
+    assert manager.grasp_sources.provider_of("ega") == "grasp_sources"
+    assert manager.grasp_sources.provider_of("inproc") == "inproc"
+    monkeypatch.setattr(manager_module, "_manager", manager)
+    source = grasp_sources.make_grasp_source("inproc:fast", "bot", EgaParams(), seed=7)
+    assert (source.argument, source.embodiment, source.seed) == ("fast", "bot", 7)
+    assert isinstance(source, GraspSource) and source.propose(None, None).counts == {"seen": 1}
+    with pytest.raises(UnknownNameError, match="unknown grasp source 'nope'; valid: "
+                                               "antipodal, ega, inproc"):
+        grasp_sources.make_grasp_source("nope", "bot", EgaParams())
+    ega = grasp_sources.make_grasp_source("ega:middle,rgb", "bot", EgaParams())
+    assert ega.name == "ega:middle,rgb" and ega.ega_params.parents == "middle"
+    with pytest.raises(EgaError, match="grasp source 'ega' takes options"):
+        grasp_sources.make_grasp_source("ega:sideways", "bot", EgaParams())
+
+
+def test_register_hooks_are_called_through_pluggy():
+    """pluggy's hook-call monitoring (its tracing) sees each plugin's register call."""
+    manager = loaded(builtin_only=True)
+    calls = []
+    undo = manager.pm.add_hookcall_monitoring(
+        lambda name, impls, kwargs: calls.append((name, [i.plugin_name for i in impls])),
+        lambda outcome, name, impls, kwargs: None)
+    try:
+        manager.registries()
+    finally:
+        undo()
+    assert ("ega_register_rankers", ["rankers"]) in calls
+    assert ("ega_register_grasp_sources", ["grasp_sources"]) in calls
+    assert ("ega_register_embodiments", ["rx60_parallel"]) in calls
+    assert all(len(plugins) == 1 for _, plugins in calls)  # one plugin at a time
 
 
 def test_every_hook_has_a_test():

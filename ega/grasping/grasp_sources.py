@@ -17,7 +17,7 @@ Also registers the ranker ``proposed``: keep the grasp source's own order.
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
-from typing import Any, Protocol, runtime_checkable
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -27,7 +27,14 @@ from ega.geometry.params import ENCOMPASS_LIFTS, ENCOMPASS_TILTS, EgaParams, Rel
 from ega.plugins.hookspecs import hookimpl
 from ega.plugins.registry import Registry
 from ega.primitives import PrimitiveSet
-from ega.specs import Capture, RankerSpec, RankingContext
+from ega.specs import (  # noqa: F401 (Proposal, GraspSource: re-exported)
+    Capture,
+    GraspSource,
+    GraspSourceSpec,
+    Proposal,
+    RankerSpec,
+    RankingContext,
+)
 
 GRASP_SOURCES: dict[str, str] = {
     "ega": "EGA 1–4 from co-planar, co-coloured contour pairs (options after ':', comma "
@@ -47,33 +54,6 @@ LIFT_CHOICES: dict[str, tuple[float, ...]] = {"lifted": ENCOMPASS_LIFTS, "deep":
 """``ega`` options for :attr:`ega.geometry.params.EgaParams.encompass_lifts`."""
 ROLL_CHOICES: dict[str, bool] = {"rolled": True, "unrolled": False}
 """``ega`` options for :attr:`ega.geometry.params.EgaParams.roll_round`."""
-
-
-@dataclass(frozen=True, eq=False)
-class Proposal:
-    """One capture's candidates.
-
-    Attributes:
-        grasps: the embodiment's grasps, in the source's order (best first where it has one).
-        counts: what the source counted (stored in ``captures.counts``; Table 2 for ``ega``).
-    """
-
-    grasps: Oppositions
-    counts: dict[str, int]
-    relations: Any = None
-    """The contour relations the source computed (:class:`ega.geometry.contours.
-    ContourRelations`), reused for the faces of the planning world; None if it has none."""
-
-
-@runtime_checkable
-class GraspSource(Protocol):
-    """Candidate grasps of one capture."""
-
-    name: str
-
-    def propose(self, capture: Capture, primitives: PrimitiveSet) -> Proposal:
-        """The embodiment's candidate grasps for ``capture``."""
-        ...
 
 
 @dataclass(eq=False)
@@ -118,52 +98,72 @@ class AntipodalSource:
 
 def make_grasp_source(value: str, embodiment: Any, ega_params: EgaParams,
                       seed: int = 0) -> GraspSource:
-    """The grasp source a config value names: ``ega`` with optional comma-separated options
-    after ``:`` — the parents (``facing``, the default, or ``middle``;
-    :attr:`ega.geometry.params.EgaParams.parents`), the colour model (``shading``, the default, or
-    ``rgb``; :attr:`ega.geometry.params.RelationParams.colour_model`) and the EGA 1 approaches
-    (``tilted``, the default, or ``upright``; :attr:`ega.geometry.params.EgaParams.encompass_tilts`)
-    and their depth (``lifted``, the default, or ``deep``;
-    :attr:`ega.geometry.params.EgaParams.encompass_lifts`) and on round bodies (``rolled``, the
-    default, or ``unrolled``; :attr:`ega.geometry.params.EgaParams.roll_round`), e.g.
-    ``ega:middle,rgb,upright,deep,unrolled`` (the paper's) — or ``antipodal``,
-    ``antipodal:left``."""
-    from ega.errors import EgaError, UnknownNameError
+    """The registered grasp source a config value names, ``NAME`` or ``NAME:ARGUMENT``
+    (``ega``, ``ega:middle,rgb``, ``antipodal:left``, a plugin's): an unknown name is an
+    :class:`~ega.errors.UnknownNameError` listing the registered ones."""
+    from ega.plugins.manager import get_plugin_manager
 
     name, _, argument = value.partition(":")
-    if name == "ega":
-        from ega.geometry.params import PARENT_CHOICES
-        from ega.geometry.relations import COLOUR_MODELS
+    spec = get_plugin_manager().grasp_sources.get(name)
+    return spec.factory(argument or None, embodiment, ega_params, seed)
 
-        relation_params = RelationParams()
-        for option in filter(None, argument.split(",")):
-            if option in PARENT_CHOICES:
-                ega_params = replace(ega_params, parents=option)
-            elif option in COLOUR_MODELS:
-                relation_params = replace(relation_params, colour_model=option)
-            elif option in TILT_CHOICES:
-                ega_params = replace(ega_params, encompass_tilts=TILT_CHOICES[option])
-            elif option in LIFT_CHOICES:
-                ega_params = replace(ega_params, encompass_lifts=LIFT_CHOICES[option])
-            elif option in ROLL_CHOICES:
-                ega_params = replace(ega_params, roll_round=ROLL_CHOICES[option])
-            else:
-                valid = ", ".join(map(repr, [*PARENT_CHOICES, *COLOUR_MODELS, *TILT_CHOICES,
-                                             *LIFT_CHOICES, *ROLL_CHOICES]))
-                raise EgaError(f"grasp source 'ega' takes options {valid} (comma separated), "
-                               f"got {option!r}")
-        return EgaSource(embodiment, ega_params, name=value, relation_params=relation_params)
-    if name == "antipodal":
-        from ega.grasping.antipodal import AntipodalParams
 
-        params = AntipodalParams()
-        if argument:
-            if argument not in ("left", "multi"):
-                raise EgaError(f"grasp source 'antipodal' takes 'left' or 'multi', got "
-                               f"{argument!r}")
-            params = replace(params, views=argument)
-        return AntipodalSource(embodiment, params, np.random.default_rng([seed, 7]))
-    raise UnknownNameError("grasp source", value, GRASP_SOURCES)
+def contour_pair_source(argument: str | None, embodiment: Any, ega_params: EgaParams,
+               seed: int = 0) -> EgaSource:
+    """The paper's source with optional comma-separated options — the parents (``facing``,
+    the default, or ``middle``; :attr:`ega.geometry.params.EgaParams.parents`), the colour
+    model (``shading``, the default, or ``rgb``; :attr:`ega.geometry.params.RelationParams.
+    colour_model`) and the EGA 1 approaches (``tilted``, the default, or ``upright``;
+    :attr:`ega.geometry.params.EgaParams.encompass_tilts`) and their depth (``lifted``, the
+    default, or ``deep``; :attr:`ega.geometry.params.EgaParams.encompass_lifts`) and on
+    round bodies (``rolled``, the default, or ``unrolled``; :attr:`ega.geometry.params.
+    EgaParams.roll_round`), e.g. ``ega:middle,rgb,upright,deep,unrolled`` (the paper's)."""
+    from ega.errors import EgaError
+    from ega.geometry.params import PARENT_CHOICES
+    from ega.geometry.relations import COLOUR_MODELS
+
+    relation_params = RelationParams()
+    for option in filter(None, (argument or "").split(",")):
+        if option in PARENT_CHOICES:
+            ega_params = replace(ega_params, parents=option)
+        elif option in COLOUR_MODELS:
+            relation_params = replace(relation_params, colour_model=option)
+        elif option in TILT_CHOICES:
+            ega_params = replace(ega_params, encompass_tilts=TILT_CHOICES[option])
+        elif option in LIFT_CHOICES:
+            ega_params = replace(ega_params, encompass_lifts=LIFT_CHOICES[option])
+        elif option in ROLL_CHOICES:
+            ega_params = replace(ega_params, roll_round=ROLL_CHOICES[option])
+        else:
+            valid = ", ".join(map(repr, [*PARENT_CHOICES, *COLOUR_MODELS, *TILT_CHOICES,
+                                         *LIFT_CHOICES, *ROLL_CHOICES]))
+            raise EgaError(f"grasp source 'ega' takes options {valid} (comma separated), "
+                           f"got {option!r}")
+    name = "ega" + (f":{argument}" if argument else "")
+    return EgaSource(embodiment, ega_params, name=name, relation_params=relation_params)
+
+
+def antipodal_source(argument: str | None, embodiment: Any, ega_params: EgaParams,
+                     seed: int = 0) -> AntipodalSource:
+    """The antipodal baseline: ``antipodal`` (multi-view rays) or ``antipodal:left`` (the
+    left depth image)."""
+    from ega.errors import EgaError
+    from ega.grasping.antipodal import AntipodalParams
+
+    params = AntipodalParams()
+    if argument:
+        if argument not in ("left", "multi"):
+            raise EgaError(f"grasp source 'antipodal' takes 'left' or 'multi', got "
+                           f"{argument!r}")
+        params = replace(params, views=argument)
+    return AntipodalSource(embodiment, params, np.random.default_rng([seed, 7]))
+
+
+@hookimpl
+def ega_register_grasp_sources(register: Registry[GraspSourceSpec]) -> None:
+    """The paper's ``ega`` and the ``antipodal`` baseline."""
+    register.add(GraspSourceSpec("ega", GRASP_SOURCES["ega"], contour_pair_source))
+    register.add(GraspSourceSpec("antipodal", GRASP_SOURCES["antipodal"], antipodal_source))
 
 
 @dataclass(frozen=True)

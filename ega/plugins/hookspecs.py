@@ -6,7 +6,8 @@ A plugin is a module (or object) with functions marked ``@ega.hookimpl``, publis
     [project.entry-points.ega]
     mybot = "ega_mybot.plugin"
 
-The built-in embodiments, backends and rankers are plugins of exactly this kind.
+The built-in embodiments, backends, rankers and grasp sources are plugins of exactly this
+kind.
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ import pluggy
 
 if TYPE_CHECKING:
     from ega.plugins.registry import Registry
-    from ega.specs import EmbodimentSpec, RankerSpec, VisionBackendSpec
+    from ega.specs import EmbodimentSpec, GraspSourceSpec, RankerSpec, VisionBackendSpec
 
 PROJECT = "ega"
 hookspec = pluggy.HookspecMarker(PROJECT)
@@ -45,4 +46,12 @@ def ega_register_rankers(register: Registry[RankerSpec]) -> None:
     """Register grasp rankers: call ``register.add(RankerSpec(name, summary, factory))``.
 
     :param register: the ranker registry.
+    """
+
+
+@hookspec
+def ega_register_grasp_sources(register: Registry[GraspSourceSpec]) -> None:
+    """Register grasp sources: call ``register.add(GraspSourceSpec(name, summary, factory))``.
+
+    :param register: the grasp-source registry (``ega run --grasp-source NAME[:ARGUMENT]``).
     """

@@ -22,7 +22,7 @@ import pluggy
 from ega.errors import EgaError
 from ega.plugins import hookspecs
 from ega.plugins.registry import Named, Registry
-from ega.specs import EmbodimentSpec, RankerSpec, VisionBackendSpec
+from ega.specs import EmbodimentSpec, GraspSourceSpec, RankerSpec, VisionBackendSpec
 
 ENTRY_POINT_GROUP = "ega"
 BUILTIN_DISTRIBUTION = "ega-grasp"
@@ -129,6 +129,7 @@ class PluginManager:
         self.__dict__.pop("embodiments", None)
         self.__dict__.pop("vision_backends", None)
         self.__dict__.pop("rankers", None)
+        self.__dict__.pop("grasp_sources", None)
 
     def _broken(self, info: PluginInfo, reason: str) -> None:
         if _env_flag("EGA_STRICT_PLUGINS"):
@@ -138,8 +139,9 @@ class PluginManager:
     # --- the typed facade: one method per hook ----------------------------------------------
 
     def _collect(self, hook_name: str, registry: Registry[Any]) -> None:
-        """Call one register hook plugin by plugin, so each entry knows its provider and a
-        plugin that raises is marked broken without losing the others' entries."""
+        """Call one register hook plugin by plugin (through pluggy's hook calling, restricted
+        to that plugin), so each entry knows its provider and a plugin that raises is marked
+        broken without losing the others' entries."""
         caller = getattr(self.pm.hook, hook_name)
         impls = caller.get_hookimpls()  # registration order, the built-in plugins first: a
         # third party that registers a built-in's name is the one refused, not the built-in
@@ -147,8 +149,11 @@ class PluginManager:
             i.plugin_name, PluginInfo("", "", "", "", builtin=False)).builtin)
         for impl in impls:
             registry.provider = impl.plugin_name
+            # through pluggy (its tracing and hook-call monitoring see it), one plugin at a time
+            others = [p for p in self.pm.get_plugins() if p is not impl.plugin]
+            call = self.pm.subset_hook_caller(hook_name, remove_plugins=others)
             try:
-                impl.function(**{a: registry for a in impl.argnames})
+                call(**{a: registry for a in impl.argnames})
             except (Exception, SystemExit) as exc:
                 registry.remove_provider(impl.plugin_name)
                 info = self.plugins.get(impl.plugin_name) or PluginInfo(
@@ -178,12 +183,18 @@ class PluginManager:
         """Rankers registered by ``ega_register_rankers``."""
         return self._registry("ega_register_rankers", "ranker", RankerSpec)
 
+    @cached_property
+    def grasp_sources(self) -> Registry[GraspSourceSpec]:
+        """Grasp sources registered by ``ega_register_grasp_sources``."""
+        return self._registry("ega_register_grasp_sources", "grasp source", GraspSourceSpec)
+
     def registries(self) -> dict[str, Registry[Any]]:
         """All registries by kind (fills them)."""
         return {
             "embodiments": self.embodiments,
             "vision_backends": self.vision_backends,
             "rankers": self.rankers,
+            "grasp_sources": self.grasp_sources,
         }
 
     def broken(self) -> list[PluginInfo]:

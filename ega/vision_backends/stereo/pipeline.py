@@ -316,6 +316,7 @@ class StereoBackend:
                                           pl.theta[il], contours, p.group.refine_window)
         with timer.stage("output"):
             X, D = rect.to_world(rec.position, direction)
+            assert D is not None  # directions given, directions returned
             R = rect.T_world_rect[:3, :3]
             cov = R @ rec.position_cov @ R.T
             pixel = pl.uv[il] if rect.is_identity else rect.left_pixels(X)

@@ -119,9 +119,9 @@ def make_rectification(calib: StereoCalibration) -> Rectification:
         P2 = K @ np.hstack([np.eye(3), calib.T.reshape(3, 1)])
         return Rectification(K, P1, P2, np.eye(3), left.T_world_camera.copy(), calib.baseline,
                              size, None, calib)
-    R1, R2, P1, P2, _Q, _roi1, _roi2 = cv2.stereoRectify(
+    R1, R2, P1, P2 = (np.asarray(m, dtype=np.float64) for m in cv2.stereoRectify(
         left.K, left.distortion, right.K, right.distortion, size, calib.R, calib.T.reshape(3, 1),
-        flags=cv2.CALIB_ZERO_DISPARITY, alpha=0)
+        flags=cv2.CALIB_ZERO_DISPARITY, alpha=0)[:4])
     if abs(P2[1, 3]) > 1e-6 * abs(P2[0, 3]) or P2[0, 3] >= 0:
         raise EgaError("stereo calibration: the stereo backend needs a horizontal rig with the "
                        "right camera to the right of the left one (T[0] < 0)")
