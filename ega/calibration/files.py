@@ -290,9 +290,12 @@ def read_stereo_calibration(path: str | Path, image_size: tuple[int, int] | None
 
 
 def write_stereo_calibration(path: str | Path, calib: StereoCalibration,
-                             world_frame: bool = False) -> None:
-    """Write ``stereo.yml``: image size, ``K1 D1 K2 D2 R T`` (T in metres), ``depth_range``
-    when the calibration has one and, with ``world_frame``, ``T_world_left``."""
+                             world_frame: bool = False, rectification: bool = False) -> None:
+    """Write ``stereo.yml``: image size, ``K1 D1 K2 D2 R T`` (T in metres), with
+    ``rectification`` the rectification ``R1 R2 P1 P2 Q`` as ``cv2.stereoRectify`` gives it
+    (zero disparity at infinity; identity rotations for an already rectified pair), with
+    ``world_frame`` the left camera's pose ``T_world_left`` (4 × 4 [m], an ega extension),
+    and ``depth_range`` when the calibration has one. ``ega scene render`` writes both."""
     import cv2
 
     left, right = calib.left, calib.right
@@ -303,6 +306,12 @@ def write_stereo_calibration(path: str | Path, calib: StereoCalibration,
         nodes = [("K1", left.K), ("D1", left.distortion.reshape(1, -1)), ("K2", right.K),
                  ("D2", right.distortion.reshape(1, -1)), ("R", calib.R),
                  ("T", calib.T.reshape(3, 1))]
+        if rectification:
+            R1, R2, P1, P2, Q, _, _ = cv2.stereoRectify(
+                left.K, left.distortion, right.K, right.distortion, (left.width, left.height),
+                calib.R, calib.T.reshape(3, 1), alpha=0, flags=cv2.CALIB_ZERO_DISPARITY)
+            nodes += [(name, np.asarray(m, dtype=np.float64)) for name, m in
+                      (("R1", R1), ("R2", R2), ("P1", P1), ("P2", P2), ("Q", Q))]
         if world_frame:
             nodes.append(("T_world_left", left.T_world_camera))
         if calib.depth_range is not None:

@@ -79,7 +79,7 @@ def render(spec: str, out_dir: Path, seed: int | None) -> None:
     import cv2
     import numpy as np
 
-    from ega.sim.calib_file import write_stereo_yml
+    from ega.calibration.files import write_stereo_calibration
 
     world = _world(spec, seed)
     img = world.render_stereo()
@@ -90,7 +90,8 @@ def render(spec: str, out_dir: Path, seed: int | None) -> None:
     depth_mm = np.clip(np.round(img.depth * 1000.0), 0, 65535).astype(np.uint16)
     cv2.imwrite(str(out_dir / "depth_mm.png"), depth_mm)
     np.save(out_dir / "segmentation.npy", img.segmentation)
-    write_stereo_yml(out_dir / "stereo.yml", world.rig.calibration)
+    write_stereo_calibration(out_dir / "stereo.yml", world.rig.calibration, world_frame=True,
+                             rectification=True)
     poses = {"format": "ega.poses/1", "scene": world.scene.name, "seed": world.scene.seed,
              "frame": "world (z up, metres)", "settle": _report(world),
              "surface_geom_ids": world.surface_geom_ids, "objects": _object_rows(world)}

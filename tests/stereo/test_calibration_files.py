@@ -54,16 +54,24 @@ def test_stereo_yml_round_trip(tmp_path: Path) -> None:
 
 
 def test_reads_the_simulators_stereo_yml(tmp_path: Path) -> None:
-    calib_file = pytest.importorskip("ega.sim.calib_file")
+    """As ``ega scene render`` writes it: with the rectification and the world frame."""
     T = np.eye(4)
     T[:3, 3] = (0.5, 0.0, 0.7)
     calib = rig(T)
-    calib_file.write_stereo_yml(tmp_path / "stereo.yml", calib)
+    write_stereo_calibration(tmp_path / "stereo.yml", calib, world_frame=True,
+                             rectification=True)
+    import cv2
+
+    fs = cv2.FileStorage(str(tmp_path / "stereo.yml"), cv2.FILE_STORAGE_READ)
+    assert np.allclose(fs.getNode("R1").mat(), np.eye(3))  # a rectified pair: no rotation
+    assert fs.getNode("P2").mat()[0, 3] == pytest.approx(-0.12 * calib.left.K[0, 0])
+    fs.release()
     back = read_stereo_calibration(tmp_path)  # a folder holding stereo.yml
     assert np.allclose(back.left.T_world_camera, T)
     assert back.baseline == pytest.approx(0.12)
     simulated = pytest.importorskip("ega.sim.rig").RigConfig().calibration()
-    calib_file.write_stereo_yml(tmp_path / "sim.yml", simulated)
+    write_stereo_calibration(tmp_path / "sim.yml", simulated, world_frame=True,
+                             rectification=True)
     assert read_stereo_calibration(tmp_path / "sim.yml").depth_range == simulated.depth_range
 
 
