@@ -27,9 +27,16 @@ Sections:
   :class:`IKResult`, :class:`SurfaceBox` and :data:`FLOOR` (fixed obstacles for the filters),
   :func:`parallel_gripper_grasps` (the EGAs of a parallel gripper), :func:`composite_inertial`
   (mass properties for a generated model);
+- **model description** — a robot as a tree of :class:`Link`, :class:`Joint`, :class:`Geom`
+  and :class:`Site` (numpy :func:`frame_poses`, :func:`as_rotation`) written as URDF
+  (:func:`urdf_text`) and MJCF (:func:`mjcf_text`, :func:`mjcf_bodies`; the robot's classes
+  and attributes as data in :class:`MjcfStyle`, values :data:`AttrValue`; an arm's servos by
+  :func:`position_servos`), numbers by :class:`NumberFormat`; :func:`write_or_check` is a
+  model generator's ``main`` (write, or ``--check``);
 - **simulation** (imports MuJoCo) — :class:`SimulatedEmbodiment`, :class:`SimulationInterface`,
   :class:`HandInterface`, :class:`RobotAttachment`, :class:`RigConfig`, :class:`TableConfig`,
-  :class:`CollisionThresholds`, :func:`region_of_box`, :func:`texture_mean`;
+  :class:`CollisionThresholds`, :func:`region_of_box`, :func:`texture_mean`,
+  :func:`tool_inertia`;
 - **debug images** — :func:`draw_primitives`, :func:`draw_contours`, :func:`draw_matches`.
 """
 
@@ -53,6 +60,20 @@ if TYPE_CHECKING:  # the names for type checkers and IDEs (`X as X`: re-exported
     from ega.primitives import PrimitiveSet as PrimitiveSet
     from ega.robot.collision import FLOOR as FLOOR
     from ega.robot.collision import SurfaceBox as SurfaceBox
+    from ega.robot.description.mjcf import MjcfStyle as MjcfStyle
+    from ega.robot.description.mjcf import mjcf_bodies as mjcf_bodies
+    from ega.robot.description.mjcf import mjcf_text as mjcf_text
+    from ega.robot.description.mjcf import position_servos as position_servos
+    from ega.robot.description.output import AttrValue as AttrValue
+    from ega.robot.description.output import NumberFormat as NumberFormat
+    from ega.robot.description.output import write_or_check as write_or_check
+    from ega.robot.description.tree import Geom as Geom
+    from ega.robot.description.tree import Joint as Joint
+    from ega.robot.description.tree import Link as Link
+    from ega.robot.description.tree import Site as Site
+    from ega.robot.description.tree import as_rotation as as_rotation
+    from ega.robot.description.tree import frame_poses as frame_poses
+    from ega.robot.description.urdf import urdf_text as urdf_text
     from ega.robot.ik import IKOptions as IKOptions
     from ega.robot.ik import IKResult as IKResult
     from ega.robot.kinematics import Kinematics as Kinematics
@@ -61,6 +82,7 @@ if TYPE_CHECKING:  # the names for type checkers and IDEs (`X as X`: re-exported
     from ega.sim.embodiment import HandInterface as HandInterface
     from ega.sim.embodiment import SimulatedEmbodiment as SimulatedEmbodiment
     from ega.sim.embodiment import SimulationInterface as SimulationInterface
+    from ega.sim.embodiment import tool_inertia as tool_inertia
     from ega.sim.place_on import region_of_box as region_of_box
     from ega.sim.rig import RigConfig as RigConfig
     from ega.sim.scene import TableConfig as TableConfig
@@ -123,6 +145,21 @@ _EXPORTS: dict[str, str] = {
     "FLOOR": "ega.robot.collision",
     "parallel_gripper_grasps": "ega.grasping.virtual_fingers",
     "composite_inertial": "ega.robot.rigid_body",
+    # model description
+    "AttrValue": "ega.robot.description.output",
+    "Geom": "ega.robot.description.tree",
+    "Joint": "ega.robot.description.tree",
+    "Link": "ega.robot.description.tree",
+    "Site": "ega.robot.description.tree",
+    "as_rotation": "ega.robot.description.tree",
+    "frame_poses": "ega.robot.description.tree",
+    "urdf_text": "ega.robot.description.urdf",
+    "MjcfStyle": "ega.robot.description.mjcf",
+    "mjcf_bodies": "ega.robot.description.mjcf",
+    "mjcf_text": "ega.robot.description.mjcf",
+    "position_servos": "ega.robot.description.mjcf",
+    "NumberFormat": "ega.robot.description.output",
+    "write_or_check": "ega.robot.description.output",
     # simulation (imports MuJoCo)
     "SimulatedEmbodiment": "ega.sim.embodiment",
     "SimulationInterface": "ega.sim.embodiment",
@@ -133,6 +170,7 @@ _EXPORTS: dict[str, str] = {
     "CollisionThresholds": "ega.execution.ftmonitor",
     "region_of_box": "ega.sim.place_on",
     "texture_mean": "ega.sim.textures",
+    "tool_inertia": "ega.sim.embodiment",
     # debug images
     "draw_primitives": "ega.viz.images",
     "draw_contours": "ega.viz.images",

@@ -22,9 +22,9 @@ Requirements on the MJCF (checked by ``pytest -p ega.testing``):
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Protocol, runtime_checkable
+from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import NDArray
@@ -177,6 +177,25 @@ def require_simulated(embodiment: object) -> SimulatedEmbodiment:
         raise EgaError(f"embodiment {name!r} cannot be simulated: it lacks "
                        f"{', '.join(missing)} (see ega.sim.embodiment.SimulatedEmbodiment)")
     return embodiment  # type: ignore[return-value]
+
+
+def tool_inertia(model: Any, ft_site: str, tool_root: str,
+                 joints: Mapping[str, float] | None = None
+                 ) -> tuple[float, NDArray[np.float64]]:
+    """(mass [kg], (3,) centre of mass in the F/T site's frame [m]) of the tool side of a wrist
+    F/T sensor — the subtree of body ``tool_root`` — in a compiled ``mujoco.MjModel``, with the
+    ``joints`` (name → position [rad or m]) set first (the hand open, say). What
+    :attr:`SimulationInterface.tool_mass` and ``tool_com`` want."""
+    import mujoco
+
+    data = mujoco.MjData(model)
+    for name, value in (joints or {}).items():
+        data.qpos[model.joint(name).qposadr[0]] = value
+    mujoco.mj_forward(model, data)
+    root, site = model.body(tool_root).id, model.site(ft_site).id
+    R = data.site_xmat[site].reshape(3, 3)
+    com = R.T @ (data.subtree_com[root] - data.site_xpos[site])
+    return float(model.body_subtreemass[root]), np.asarray(com, dtype=np.float64)
 
 
 def in_drop_zone(points: NDArray[np.float64], zone: NDArray[np.float64]) -> NDArray[np.bool_]:

@@ -4,9 +4,10 @@ VF1 is the thumb, VF2 the index and middle fingers together; ring and pinky stay
 flexed, as in Simox's "Precision" preshape) so that the opposition is exactly thumb against
 index + middle and the two outer fingers neither touch the object nor widen the hand. The
 aperture is the distance between the thumb's fingertip and the mean of the index and middle
-fingertips [m], computed from the hand's own joint positions with :func:`links.forward` (numpy
-only). The six actuators take a pressure, a fraction 0…1 of the supply pressure: torque = gain ·
-pressure on each joint of the digit, against a return spring, with no position loop.
+fingertips [m], computed from the hand's own joint positions with :func:`ega.api.frame_poses`
+(numpy only). The six actuators take a pressure, a fraction 0…1 of the supply pressure:
+torque = gain · pressure on each joint of the digit, against a return spring, with no position
+loop.
 """
 
 from __future__ import annotations
@@ -18,9 +19,8 @@ from functools import cached_property
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ega.api import EgaError
+from ega.api import EgaError, Link, frame_poses
 from ega.embodiments.armar3_hand import params as P
-from ega.embodiments.armar3_hand.links import Link, forward
 from ega.embodiments.armar3_hand.tree import (
     COUPLINGS,
     HAND_JOINTS,
@@ -91,7 +91,7 @@ class HandModel:
 
     def aperture_of(self, q: Mapping[str, float]) -> float:
         """Aperture [m] of the joint positions ``q`` (name -> [rad])."""
-        T = forward(self._tree, q)
+        T = frame_poses(self._tree, q)
         p = {f: T[s][:3, 3] for f, s in TIP_SITES.items()}
         return float(np.linalg.norm(p["thumb"] - 0.5 * (p["index"] + p["middle"])))
 

@@ -17,10 +17,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
-from ega.api import GraspCapabilities, Oppositions
+from ega.api import GraspCapabilities, Oppositions, frame_poses
 from ega.embodiments.armar3_hand import params as P
 from ega.embodiments.armar3_hand.hand import HAND, HandModel
-from ega.embodiments.armar3_hand.links import forward
 from ega.embodiments.armar3_hand.tree import TIP_SITES, hand, shoulder_position
 
 if TYPE_CHECKING:
@@ -36,7 +35,7 @@ SUMMARY = ("ARMAR-III right arm (7 DOF) + five-finger pneumatic hand (11 joints,
 def grasp_depth() -> float:
     """Distance along Z_TCP from the TCP to the fingertips when closed [m] (the pad centres
     are at the TCP; the tips 12 mm beyond, tilted inwards)."""
-    T = forward(hand(), HAND.closed_configuration())
+    T = frame_poses(hand(), HAND.closed_configuration())
     tcp = T["tcp"]
     z = tcp[:3, 2]
     return float(np.mean([(T[s][:3, 3] - tcp[:3, 3]) @ z for s in TIP_SITES.values()]))

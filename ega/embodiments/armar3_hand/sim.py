@@ -105,23 +105,6 @@ def drop_zone(robot: Armar3Hand) -> NDArray[np.float64]:
 
 
 @lru_cache(maxsize=4)
-def _tool_inertia(mjcf_path: str, ft_site: str, tool_root: str) -> tuple[float, tuple]:
-    """(mass [kg], COM in the F/T frame [m]) of the tool side of the sensor, hand open."""
-    import mujoco
-
-    from ega.embodiments.armar3_hand.hand import HAND
-
-    model = mujoco.MjModel.from_xml_path(mjcf_path)
-    data = mujoco.MjData(model)
-    for j, v in HAND.open_configuration().items():
-        data.qpos[model.joint(j).qposadr[0]] = v
-    mujoco.mj_forward(model, data)
-    root, site = model.body(tool_root).id, model.site(ft_site).id
-    com = data.subtree_com[root]
-    R = data.site_xmat[site].reshape(3, 3)
-    return float(model.body_subtreemass[root]), tuple(R.T @ (com - data.site_xpos[site]))
-
-
 def make_hand(robot: Armar3Hand) -> HandInterface:
     """Thumb against index + middle as virtual fingers; six pressure-controlled actuators."""
     h = robot.hand
@@ -154,10 +137,12 @@ def simulation_interface(robot: Armar3Hand) -> SimulationInterface:
     """The :class:`SimulationInterface` of ``robot``."""
     import mujoco
 
-    from ega.api import CollisionThresholds, RobotAttachment, region_of_box
+    from ega.api import CollisionThresholds, RobotAttachment, region_of_box, tool_inertia
+    from ega.embodiments.armar3_hand.hand import HAND
 
     names = robot.mujoco
-    mass, com = _tool_inertia(str(robot.mjcf_path), names.ft_site, names.tool_bodies[0])
+    mass, com = tool_inertia(mujoco.MjModel.from_xml_path(str(robot.mjcf_path)), names.ft_site,
+                             names.tool_bodies[0], HAND.open_configuration())
     attachment = RobotAttachment(mujoco.MjSpec.from_file(str(robot.mjcf_path)),
                                  np.asarray(robot.base_pose, float), PREFIX,
                                  make_init(robot, PREFIX))

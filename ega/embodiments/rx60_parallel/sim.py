@@ -56,21 +56,6 @@ def drop_tcp() -> NDArray[np.float64]:
 
 
 @lru_cache(maxsize=4)
-def _tool_inertia(mjcf_path: str, ft_site: str, tool_root: str) -> tuple[float, tuple]:
-    """(mass [kg], COM in the F/T frame [m]) of the tool side of the sensor, from the MJCF."""
-    import mujoco
-
-    model = mujoco.MjModel.from_xml_path(mjcf_path)
-    data = mujoco.MjData(model)
-    mujoco.mj_forward(model, data)
-    root = model.body(tool_root).id
-    site = model.site(ft_site).id
-    mass = float(model.body_subtreemass[root])
-    com = data.subtree_com[root]
-    R = data.site_xmat[site].reshape(3, 3)
-    return mass, tuple(R.T @ (com - data.site_xpos[site]))
-
-
 def make_hand(robot: Rx60Parallel) -> HandInterface:
     """The PG70 as virtual fingers: one actuator, the aperture = sum of the jaw positions."""
     g = robot.gripper
@@ -104,10 +89,11 @@ def simulation_interface(robot: Rx60Parallel) -> SimulationInterface:
     """The :class:`SimulationInterface` of ``robot``."""
     import mujoco
 
-    from ega.api import RigConfig, RobotAttachment
+    from ega.api import RigConfig, RobotAttachment, tool_inertia
 
     names = robot.mujoco
-    mass, com = _tool_inertia(str(robot.mjcf_path), names.ft_site, names.tool_bodies[0])
+    mass, com = tool_inertia(mujoco.MjModel.from_xml_path(str(robot.mjcf_path)), names.ft_site,
+                             names.tool_bodies[0])
     attachment = RobotAttachment(mujoco.MjSpec.from_file(str(robot.mjcf_path)),
                                  np.asarray(robot.base_pose, float), PREFIX,
                                  make_init(robot, PREFIX))

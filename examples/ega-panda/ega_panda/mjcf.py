@@ -135,12 +135,7 @@ def _sites_and_sensors(spec: mujoco.MjSpec) -> None:
 def tool_inertia() -> tuple[float, np.ndarray]:
     """(mass [kg], (3,) centre of mass in the ``ft`` site frame [m]) of the tool side of the
     wrist sensor, fingers open, from the compiled model."""
-    model = build_spec().compile()
-    data = mujoco.MjData(model)
-    for name in P.FINGER_JOINTS:
-        data.qpos[model.joint(name).qposadr[0]] = P.FINGER_STROKE
-    mujoco.mj_forward(model, data)
-    root, site = model.body(HAND_LINK).id, model.site(FT_SITE).id
-    R = data.site_xmat[site].reshape(3, 3)
-    com = R.T @ (data.subtree_com[root] - data.site_xpos[site])
-    return float(model.body_subtreemass[root]), com
+    from ega.api import tool_inertia as tool_side
+
+    return tool_side(build_spec().compile(), FT_SITE, HAND_LINK,
+                     {name: P.FINGER_STROKE for name in P.FINGER_JOINTS})
