@@ -30,7 +30,8 @@ Sections:
 - **model description** — a robot as a tree of :class:`Link`, :class:`Joint`, :class:`Geom`
   and :class:`Site` (numpy :func:`frame_poses`, :func:`as_rotation`) written as URDF
   (:func:`urdf_text`) and MJCF (:func:`mjcf_text`, :func:`mjcf_bodies`; the robot's classes
-  and attributes as data in :class:`MjcfStyle`, values :data:`AttrValue`; an arm's servos by
+  and attributes as data in :class:`MjcfStyle`, the names the core looks up in it
+  (:class:`MjcfNames`), values :data:`AttrValue`; an arm's servos by
   :func:`position_servos`), numbers by :class:`NumberFormat`; :func:`write_or_check` is a
   model generator's ``main`` (write, or ``--check``);
 - **simulation** (imports MuJoCo) — :class:`SimulatedEmbodiment`, :class:`SimulationInterface`,
@@ -60,6 +61,7 @@ if TYPE_CHECKING:  # the names for type checkers and IDEs (`X as X`: re-exported
     from ega.primitives import PrimitiveSet as PrimitiveSet
     from ega.robot.collision import FLOOR as FLOOR
     from ega.robot.collision import SurfaceBox as SurfaceBox
+    from ega.robot.description.mjcf import MjcfNames as MjcfNames
     from ega.robot.description.mjcf import MjcfStyle as MjcfStyle
     from ega.robot.description.mjcf import mjcf_bodies as mjcf_bodies
     from ega.robot.description.mjcf import mjcf_text as mjcf_text
@@ -171,6 +173,7 @@ _EXPORTS: dict[str, str] = {
     "region_of_box": "ega.sim.place_on",
     "texture_mean": "ega.sim.textures",
     "tool_inertia": "ega.sim.embodiment",
+    "MjcfNames": "ega.robot.description.mjcf",
     # debug images
     "draw_primitives": "ega.viz.images",
     "draw_contours": "ega.viz.images",

@@ -8,7 +8,6 @@ offered, as on the real robot. Pinocchio is imported only when the kinematics ar
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
@@ -17,7 +16,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
-from ega.api import GraspCapabilities, Oppositions, frame_poses
+from ega.api import GraspCapabilities, MjcfNames, Oppositions, frame_poses
 from ega.embodiments.armar3_hand import params as P
 from ega.embodiments.armar3_hand.hand import HAND, HandModel
 from ega.embodiments.armar3_hand.tree import TIP_SITES, hand, shoulder_position
@@ -71,33 +70,20 @@ def _rz180() -> NDArray[np.float64]:
 
 
 @dataclass(frozen=True)
-class MujocoNames:
-    """Names in ``armar3_hand.xml`` (prefix them with the attach prefix).
+class MujocoNames(MjcfNames):
+    """Names in ``armar3_hand.xml`` (:class:`ega.api.MjcfNames`; the F/T frame is the hand
+    base, where Simox puts the sensor on Wrist 2), plus the hand's actuators.
 
     Attributes:
-        root_body: the body to attach (``base_link``: the platform, no joint).
-        tcp_site: the TCP (equal to the URDF frame ``tcp``).
-        ft_site: the wrist F/T frame (the hand base; Simox puts the sensor on Wrist 2).
-        force_sensor, torque_sensor: 3-axis ``force`` [N] and ``torque`` [N·m] sensors.
-        arm_actuators: position actuators, one per arm joint, ctrl in [rad].
         hand_actuators: the six pneumatic actuators, ctrl = pressure fraction 0…1.
-        tool_bodies: the bodies on the tool side of the F/T sensor.
-        recommended_options: ``mjOption`` values the model was tuned with.
     """
 
-    root_body: str = "base_link"
-    tcp_site: str = "tcp"
-    ft_site: str = "ft"
-    force_sensor: str = "wrist_force"
-    torque_sensor: str = "wrist_torque"
     arm_actuators: tuple[str, ...] = P.ARM_JOINTS
     hand_actuators: tuple[str, ...] = P.ACTUATORS
     tool_bodies: tuple[str, ...] = (
         "hand_base", "palm1", "palm2", "thumb_proximal", "thumb_distal", "index_proximal",
         "index_distal", "middle_proximal", "middle_distal", "ring_proximal", "ring_distal",
         "pinky_proximal", "pinky_distal")
-    recommended_options: Mapping[str, float | str] = field(default_factory=lambda: {
-        "timestep": 0.002, "integrator": "implicitfast", "cone": "elliptic", "impratio": 10.0})
 
 
 @dataclass(eq=False)

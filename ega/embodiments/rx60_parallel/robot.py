@@ -8,7 +8,6 @@ imported only when :attr:`Rx60Parallel.kinematics` is first used.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
@@ -17,7 +16,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
-from ega.api import GraspCapabilities, Oppositions
+from ega.api import GraspCapabilities, MjcfNames, Oppositions
 from ega.embodiments.rx60_parallel import params as P
 
 if TYPE_CHECKING:
@@ -87,30 +86,12 @@ class GripperInterface:
 
 
 @dataclass(frozen=True)
-class MujocoNames:
-    """Names in ``rx60_parallel.xml`` (prefix them with the attach prefix).
+class MujocoNames(MjcfNames):
+    """Names in ``rx60_parallel.xml`` (:class:`ega.api.MjcfNames`; the F/T frame is the PG70's
+    bottom face)."""
 
-    Attributes:
-        root_body: attach this body: ``frame.attach_body(spec.body(root_body), prefix, "")``.
-        tcp_site: the TCP (equal to the URDF frame ``tcp``).
-        ft_site: the wrist F/T frame: the PG70's bottom face; the sensors give the wrench the
-            sensor exerts on the tool side (gripper and anything it holds), in this frame.
-        force_sensor, torque_sensor: the 3-axis ``force`` [N] and ``torque`` [N·m] sensors.
-        arm_actuators: position actuators, one per arm joint, ctrl in [rad].
-        tool_bodies: the bodies on the tool side of the F/T sensor.
-        recommended_options: ``mjOption`` values the model was tuned with (the robot file sets
-            none, so that attaching it never conflicts with the world's options).
-    """
-
-    root_body: str = "base_link"
-    tcp_site: str = "tcp"
-    ft_site: str = "ft"
-    force_sensor: str = "wrist_force"
-    torque_sensor: str = "wrist_torque"
     arm_actuators: tuple[str, ...] = P.ARM_JOINTS
     tool_bodies: tuple[str, ...] = ("pg70", "jaw_left_link", "jaw_right_link")
-    recommended_options: Mapping[str, float | str] = field(default_factory=lambda: {
-        "timestep": 0.002, "integrator": "implicitfast", "cone": "elliptic", "impratio": 10.0})
 
 
 @dataclass(eq=False)

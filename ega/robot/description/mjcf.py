@@ -191,3 +191,35 @@ def mjcf_text(root: Link, *, model: str, style: MjcfStyle,
         out += _block(tag, lines)
     out.append("</mujoco>")
     return "\n".join(out) + "\n"
+
+
+def _tuned_options() -> dict[str, float | str]:
+    return {"timestep": 0.002, "integrator": "implicitfast", "cone": "elliptic",
+            "impratio": 10.0}
+
+
+@dataclass(frozen=True)
+class MjcfNames:
+    """The names in a robot's MJCF that the core looks up (prefix them with the attach
+    prefix); an embodiment subclasses it with its own defaults and extra names.
+
+    Attributes:
+        root_body: the body to attach (``frame.attach_body(spec.body(root_body), prefix)``).
+        tcp_site: the TCP (equal to the URDF frame of the same name).
+        ft_site: the wrist F/T frame; the sensors give the wrench the sensor exerts on the tool
+            side (the hand and anything it holds), in this frame.
+        force_sensor, torque_sensor: the 3-axis ``force`` [N] and ``torque`` [N·m] sensors.
+        arm_actuators: position actuators, one per arm joint, ctrl in [rad].
+        tool_bodies: the bodies on the tool side of the F/T sensor, the first its root.
+        recommended_options: ``mjOption`` values the model was tuned with (the robot file
+            sets none, so that attaching it never conflicts with the world's options).
+    """
+
+    root_body: str = "base_link"
+    tcp_site: str = "tcp"
+    ft_site: str = "ft"
+    force_sensor: str = "wrist_force"
+    torque_sensor: str = "wrist_torque"
+    arm_actuators: tuple[str, ...] = ()
+    tool_bodies: tuple[str, ...] = ()
+    recommended_options: Mapping[str, float | str] = field(default_factory=_tuned_options)
