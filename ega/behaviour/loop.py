@@ -7,12 +7,14 @@ two questions to the world (which object is nearest a point, what is left at the
 imports neither the simulator nor SQLite: :class:`~ega.behaviour.exploration.Exploration`
 wires the real parts, the tests fakes that run in milliseconds.
 
-Rules it applies (:class:`~ega.behaviour.exploration.RunConfig`): a hypothesis that repeats
-a failed attempt (same EGA type, P_TCP within ``repeat_distance`` — ``repeat_distance_after_
-collision`` after a collision — and approach within ``repeat_angle``) is not retried; one
-with ``give_up_after`` failures within ``give_up_radius`` is not tried; an attempt that
-changes the scene (:data:`SCENE_CHANGING`) ends the capture; ``max_failures`` in a row end
-the run.
+Rules it applies (:class:`~ega.behaviour.exploration.RunConfig`):
+
+- a hypothesis that repeats a failed attempt (same EGA type, P_TCP within
+  ``repeat_distance``, or ``repeat_distance_after_collision`` after a collision, and the
+  approach within ``repeat_angle``) is not retried;
+- one with ``give_up_after`` failures within ``give_up_radius`` is not tried;
+- an attempt that changes the scene (:data:`~ega.outcome.SCENE_CHANGING`) ends the capture;
+- ``max_failures`` failures in a row end the run.
 """
 
 from __future__ import annotations
