@@ -115,17 +115,85 @@ def metrics(rounds: Sequence[dict[str, Any]]) -> dict[str, Any]:
             "errors": failed, "coverage": coverage(rounds)}
 
 
+ON_EXISTING = ("refuse", "resume", "force")
+"""What a bench does with a protocol directory that already holds one: refuse (the default),
+resume (keep its finished rounds of the same plan, run the rest) or force (delete it first)."""
+
+
+def earlier_bench(directory: Path) -> list[Path]:
+    """The files of an earlier bench in ``directory``: memories (with their WAL files) and
+    ``bench.json``."""
+    if not directory.is_dir():
+        return []
+    return sorted(p for p in directory.rglob("*") if p.is_file()
+                  and (p.name == "bench.json" or p.suffix == ".db"
+                       or p.name.endswith((".db-wal", ".db-shm"))))
+
+
+def finished_rounds(directory: Path, jobs: Sequence[Round]) -> dict[int, dict[str, Any]]:
+    """Rounds of ``jobs`` (by index) that the earlier ``bench.json`` in ``directory`` records
+    as run without error into the same memory (``variant/round-….db``, so a moved bench
+    directory resumes too), scene, seed and variant, whose memory file is still there: their
+    summaries, to keep."""
+    path = directory / "bench.json"
+    if not path.is_file():
+        return {}
+    try:
+        earlier = json.loads(path.read_text(encoding="utf-8")).get("rounds", [])
+    except (OSError, ValueError):
+        return {}
+    def key(memory: object) -> tuple[str, ...]:
+        return Path(str(memory)).parts[-2:]
+
+    done = {key(r.get("memory")): r for r in earlier if "error" not in r}
+    out = {}
+    for job in jobs:
+        r = done.get(key(job.memory))
+        if r is not None and (r.get("scene"), r.get("seed"), r.get("variant")) == (
+                job.scene, job.seed, job.variant) and Path(job.memory).is_file():
+            out[job.index] = r
+    return out
+
+
+def claim_directory(directory: Path, on_existing: str = "refuse") -> None:
+    """Make ``directory`` ready for a bench: an error naming it when it holds an earlier
+    bench and ``on_existing`` is ``refuse``; its files deleted with ``force``; kept with
+    ``resume``."""
+    from ega.errors import EgaError, InputError
+
+    if on_existing not in ON_EXISTING:
+        raise EgaError(f"on_existing must be one of {', '.join(ON_EXISTING)}, got "
+                       f"{on_existing!r}")
+    files = earlier_bench(directory)
+    if not files or on_existing == "resume":
+        return
+    if on_existing == "refuse":
+        memories = sum(p.suffix == ".db" for p in files)
+        raise InputError(f"{directory}/", "--out", f"holds an earlier bench ({memories} "
+                         "memories); pass --resume to keep its finished rounds and run the "
+                         "rest, or --force to replace it")
+    for p in files:
+        p.unlink()
+
+
 def run_bench(jobs: Sequence[Round], *, workers: int = 1, out: str | Path = "ega-bench",
-              progress: Callable[[dict[str, Any], int, int], None] | None = None
-              ) -> dict[str, Any]:
+              progress: Callable[[dict[str, Any], int, int], None] | None = None,
+              on_existing: str = "refuse") -> dict[str, Any]:
     """Run the rounds and merge them into the ``ega.bench/1`` document (also written to
-    ``<out>/<protocol>/bench.json``)."""
+    ``<out>/<protocol>/bench.json``). A protocol directory that already holds a bench is
+    refused, resumed (its finished rounds of this plan kept, ``resumed`` counts them) or
+    replaced, as ``on_existing`` says (:data:`ON_EXISTING`)."""
     if not jobs:
         from ega.errors import EgaError
 
         raise EgaError("the bench has no rounds")
+    directory = Path(out) / jobs[0].protocol
+    claim_directory(directory, on_existing)
+    kept = finished_rounds(directory, jobs) if on_existing == "resume" else {}
     t0 = time.perf_counter()
-    rounds = run_rounds(jobs, workers, progress)
+    fresh = run_rounds([j for j in jobs if j.index not in kept], workers, progress) \
+        if len(kept) < len(jobs) else []
+    rounds = sorted([*kept.values(), *fresh], key=lambda s: s["round"])
     wall = time.perf_counter() - t0
     variants = list(dict.fromkeys(j.variant for j in jobs))
     first = jobs[0]
@@ -133,7 +201,7 @@ def run_bench(jobs: Sequence[Round], *, workers: int = 1, out: str | Path = "ega
         "format": "ega.bench/1", "protocol": first.protocol, "embodiment": first.embodiment,
         "backend": first.backend, "free_gripper": first.free_gripper, "look": first.look,
         "workers": workers,
-        "wall": wall,
+        "wall": wall, "resumed": len(kept),
         "variants": {v: metrics([r for r in rounds if r["variant"] == v]) for v in variants},
         "rounds": rounds,
     }

@@ -55,11 +55,16 @@ def _progress(summary: dict[str, Any], done: int, total: int) -> None:
                    "(colours only).")
 @click.option("--ucb", type=click.FloatRange(min=0.0), default=None,
               help="learning: also run learned:MODEL,ucb=B on the held-out scenes.")
+@click.option("--resume", is_flag=True,
+              help="Into a directory that holds an earlier bench: keep its finished rounds "
+                   "of the same plan, run the rest.")
+@click.option("--force", is_flag=True,
+              help="Into a directory that holds an earlier bench: delete it first.")
 @click.option("--json", "as_json", is_flag=True, help="Print the ega.bench/1 JSON.")
 def bench(protocol: str, embodiment: str, rounds: int | None, attempts: int | None, seed: int,
           workers: int, backend: str, variant: str, compare: bool, objects: str | None,
-          out_dir: str, free_gripper: bool, look: str, ucb: float | None, as_json: bool
-          ) -> None:
+          out_dir: str, free_gripper: bool, look: str, ucb: float | None, resume: bool,
+          force: bool, as_json: bool) -> None:
     """Run PROTOCOL (single, complex, pile, packed): every round in a fresh process into its
     own memory under --out; print grasp success rate (GSR), declutter rate (DR) and outcomes
     per variant. `ega report OUT/PROTOCOL` gives the paper's tables of the same rounds.
@@ -70,10 +75,21 @@ def bench(protocol: str, embodiment: str, rounds: int | None, attempts: int | No
     from ega.cli.base import warn_broken_plugins
     from ega.plugins.manager import get_plugin_manager
 
+    if resume and force:
+        raise click.UsageError("--resume and --force exclude each other")
+    on_existing = "resume" if resume else "force" if force else "refuse"
     warn_broken_plugins()
     get_plugin_manager().embodiments.get(embodiment)  # an unknown name fails before spawning
     get_plugin_manager().vision_backends.get(backend)
     if protocol == "learning":
+        if resume:
+            raise click.UsageError("--resume applies to single, complex, pile and packed; the "
+                                   "learning bench trains on all its rounds at once")
+        from pathlib import Path
+
+        from ega.bench.runner import claim_directory
+
+        claim_directory(Path(out_dir) / "learning", on_existing)
         _learning(embodiment, rounds, attempts, seed, workers, backend, out_dir, ucb, as_json,
                   bool(compare or objects or free_gripper or variant != "ega+verticality"))
         return
@@ -86,7 +102,11 @@ def bench(protocol: str, embodiment: str, rounds: int | None, attempts: int | No
                        objects=names, free_gripper=free_gripper, look=look)
     click.echo(f"bench {protocol}: {len(jobs)} rounds, {workers} worker(s), into "
                f"{out_dir}/{protocol}/", err=True)
-    doc = run_bench(jobs, workers=workers, out=out_dir, progress=_progress)
+    doc = run_bench(jobs, workers=workers, out=out_dir, progress=_progress,
+                    on_existing=on_existing)
+    if doc["resumed"]:
+        click.echo(f"resumed: {doc['resumed']} of {len(jobs)} rounds kept from the earlier "
+                   "bench", err=True)
     if as_json:
         echo_json(doc)
         return

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import sys
+from pathlib import Path
 
 import click
 
@@ -53,6 +54,13 @@ def run(embodiment: str, scene: str, attempts: int, seed: int, backend: str, ran
     config = RunConfig(embodiment=embodiment, scene=scene, attempts=attempts, seed=seed,
                        backend=backend, ranker=ranker, memory=memory_path,
                        max_accepted=max_accepted, planning_world=planning_world, look=look)
+    if not resume and Path(memory_path).is_file():
+        from ega.behaviour.memory import EpisodicMemory
+
+        with EpisodicMemory(memory_path, read_only=True) as earlier:
+            runs = len(earlier.runs())
+        click.echo(f"appending a new run to {memory_path}, which holds {runs} run"
+                   f"{'' if runs == 1 else 's'} (--memory FILE for a file of its own)", err=True)
     viewer = None
     if viz:
         from ega.viz import RunViewer  # type: ignore[attr-defined]

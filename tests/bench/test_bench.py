@@ -116,3 +116,50 @@ def test_a_failed_round_is_counted_apart_not_as_a_round_that_ran():
     m = metrics([ran, failed, ran])
     assert m["rounds"] == 2 and m["errors"] == 1
     assert m["attempts"] == 8 and m["placed"] == 16 and m["dr"] == 6 / 16
+
+
+def test_an_earlier_bench_is_refused_resumed_or_replaced(serial, tmp_path):
+    """Never overwritten or mixed silently: a directory that holds a bench is refused; with
+    ``resume`` its finished rounds are kept (a deleted memory's round runs again); with
+    ``force`` it is replaced."""
+    import shutil
+
+    from ega.errors import InputError
+
+    out, doc = serial
+    copy = tmp_path / "copy"
+    shutil.copytree(out, copy)
+    jobs = plan_rounds("single", embodiment="rx60_parallel", rounds=1, attempts=2,
+                       objects=OBJECTS, out=copy)
+    before = stored(copy)
+    with pytest.raises(InputError, match=r"holds an earlier bench \(2 memories\); pass "
+                                         "--resume"):
+        run_bench(jobs, out=copy)
+    assert stored(copy) == before  # nothing touched
+    kept = run_bench(jobs, out=copy, on_existing="resume")
+    assert kept["resumed"] == len(OBJECTS) and stored(copy) == before
+    assert kept["variants"] == doc["variants"]
+    Path(jobs[1].memory).unlink()
+    again = run_bench(jobs, out=copy, on_existing="resume")
+    assert again["resumed"] == 1 and stored(copy) == before  # the same round, run again
+    assert again["variants"]["ega+verticality"]["attempts"] == \
+        doc["variants"]["ega+verticality"]["attempts"]
+    (copy / "single" / "stray.db").write_bytes(b"")
+    replaced = run_bench(jobs[:1], out=copy, on_existing="force")
+    assert replaced["resumed"] == 0 and len(list((copy / "single").rglob("*.db"))) == 1
+
+
+def test_the_command_refuses_and_resumes(serial, tmp_path):
+    import shutil
+
+    out, _ = serial
+    shutil.copytree(out, tmp_path / "b")
+    args = ["bench", "single", "--embodiment", "rx60_parallel", "--objects", ",".join(OBJECTS),
+            "--rounds", "1", "--attempts", "2", "--out", str(tmp_path / "b")]
+    refused = CliRunner().invoke(cli, args)
+    assert refused.exit_code == 2 and "--resume" in refused.output
+    both = CliRunner().invoke(cli, [*args, "--resume", "--force"])
+    assert both.exit_code == 2 and "exclude each other" in both.output
+    resumed = CliRunner().invoke(cli, [*args, "--resume"])
+    assert resumed.exit_code == 0, resumed.output
+    assert "resumed: 2 of 2 rounds kept" in resumed.output

@@ -80,6 +80,13 @@ def test_run_cli_json(tmp_path):
     # the last capture's filter funnel, in one line, in filter order
     assert data["funnel"].startswith(f"{data['funnel'].split()[0]} hypotheses")
     assert data["funnel"].endswith("accepted") and "\n" not in data["funnel"]
+    assert "appending" not in result.stderr  # a new file
+    again = CliRunner().invoke(cli, ["run", "--embodiment", EMBODIMENT, "--backend", "oracle",
+                                     "--attempts", "1", "--memory", str(tmp_path / "m.db"),
+                                     "--json"])
+    assert again.exit_code == 0, again.output
+    assert f"appending a new run to {tmp_path / 'm.db'}, which holds 1 run" in again.stderr
+    assert json.loads(again.stdout)["run_id"] == data["run_id"] + 1
 
 
 def test_unknown_embodiment_is_one_line(tmp_path):
