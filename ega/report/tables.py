@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import json
 import sqlite3
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -48,6 +48,8 @@ class Run:
     grasp_source: str
     backend: str
     seed: int
+    free_gripper: bool = False
+    planning_world: str = "surfaces"
     column: str = ""
     attempts: list[dict[str, Any]] = field(default_factory=list)
     captures: list[tuple[dict[str, int], dict[str, int]]] = field(default_factory=list)
@@ -88,7 +90,8 @@ def load_runs(paths: Iterable[str | Path]) -> list[Run]:
 def _load_run(db: sqlite3.Connection, path: str, info: Any) -> Run:
     cfg = info.config
     run = Run(path, info.id, info.embodiment, info.scene, info.ranker,
-              str(cfg.get("grasp_source", "ega")), info.backend, info.seed)
+              str(cfg.get("grasp_source", "ega")), info.backend, info.seed,
+              bool(cfg.get("free_gripper", False)), str(cfg.get("planning_world", "edges")))
     single = info.scene.split(":", 1)[1].split("@")[0] if info.scene.startswith("single:") \
         else None
     for label, ega, truth_object, truth in db.execute(
@@ -106,11 +109,22 @@ def _load_run(db: sqlite3.Connection, path: str, info: Any) -> Run:
     return run
 
 
+COLUMN_PARTS: tuple[tuple[str, Callable[[Run], str]], ...] = (
+    ("backend", lambda r: r.backend),
+    ("variant", lambda r: f"{r.grasp_source}+{r.ranker}"),
+    ("hand", lambda r: "free gripper" if r.free_gripper else "arm"),
+    ("planning world", lambda r: r.planning_world),
+)
+"""What tells runs of one embodiment apart, in the order a column's name lists it."""
+
+
 def _assign_columns(runs: list[Run]) -> None:
-    variants = {(r.grasp_source, r.ranker) for r in runs}
+    """One column per embodiment and whatever else differs among the runs (backend, grasp
+    source + ranker, arm or free gripper, planning world): runs that differ are never
+    pooled, e.g. ``rx60_parallel/stereo`` beside ``rx60_parallel/oracle``."""
+    parts = [part for _, part in COLUMN_PARTS if len({part(r) for r in runs}) > 1]
     for r in runs:
-        r.column = r.embodiment if len(variants) == 1 else \
-            f"{r.embodiment}/{r.grasp_source}+{r.ranker}"
+        r.column = "/".join([r.embodiment, *(part(r) for part in parts)])
 
 
 def _tally(rows: Sequence[dict[str, Any]]) -> dict[str, int]:

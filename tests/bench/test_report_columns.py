@@ -19,11 +19,12 @@ def grasps(egas: list[int]) -> Oppositions:
 
 
 def add_run(mem: EpisodicMemory, embodiment: str, scene: str,
-            outcomes: list[tuple[int, str, str, str | None]]) -> None:
+            outcomes: list[tuple[int, str, str, str | None]], backend: str = "oracle",
+            config: dict | None = None) -> None:
     """One capture; attempts (ega, sensed label, truth class, lifted object)."""
-    run = mem.start_run(embodiment=embodiment, backend="oracle", ranker="verticality",
-                        scene=scene, seed=0, attempt_budget=len(outcomes), config={},
-                        versions={})
+    run = mem.start_run(embodiment=embodiment, backend=backend, ranker="verticality",
+                        scene=scene, seed=0, attempt_budget=len(outcomes),
+                        config=config or {}, versions={})
     g = grasps([e for e, *_ in outcomes] + [3])
     verdicts = ["accepted"] * len(outcomes) + ["unreachable"]
     fc = {"hypotheses": len(g), "accepted": len(outcomes), "outside_roi": 0, "unreachable": 1,
@@ -65,3 +66,18 @@ def test_two_embodiments_side_by_side(tmp_path):
     assert rep["confusion"]["armar3"]["unstable"]["slipped"] == 1
     text = render(rep)
     assert "[A] = armar3" in text and "[B] = rx60_parallel" in text
+
+
+def test_runs_that_differ_in_backend_or_hand_are_never_pooled(tmp_path):
+    """One embodiment, two backends, the arm and the free gripper: three columns."""
+    path = tmp_path / "m.db"
+    with EpisodicMemory(path) as mem:
+        add_run(mem, "rx60_parallel", "pile:1", [(1, "successful", "held", "can")])
+        add_run(mem, "rx60_parallel", "pile:1", [(1, "unsuccessful", "none", None)],
+                backend="stereo")
+        add_run(mem, "rx60_parallel", "pile:1", [(1, "collision", "none", None)],
+                config={"free_gripper": True})
+    rep = build_report([path])
+    assert set(rep["totals"]) == {"rx60_parallel/oracle/arm", "rx60_parallel/stereo/arm",
+                                  "rx60_parallel/oracle/free gripper"}
+    assert rep["totals"]["rx60_parallel/stereo/arm"]["unsuccessful"] == 1
