@@ -204,7 +204,9 @@ def test_a_given_joint_path_is_followed(rx60, world_with):
     assert res.label is Outcome.SUCCESSFUL, res.reason
 
 
-def test_a_diverging_simulation_is_aborted_and_the_world_reset(rx60, world_with, monkeypatch):
+def test_a_diverging_simulation_is_aborted_and_the_world_reset(rx60, world_with, monkeypatch,
+                                                              tmp_path):
+    monkeypatch.chdir(tmp_path)  # MuJoCo writes its warning to ./MUJOCO_LOG.TXT
     world, robot = world_with("box_small")
     g = top_grasp(world.objects[0], rx60.capabilities)
     before = world.objects[0].pose()
@@ -220,7 +222,7 @@ def test_a_diverging_simulation_is_aborted_and_the_world_reset(rx60, world_with,
     res = GraspExecutor(robot).execute(g.tcp, g.aperture)
     assert res.label is Outcome.ABORTED and "diverged" in res.reason, res.reason
     assert np.allclose(robot.q, q0) and np.allclose(world.objects[0].pose(), before)
-    monkeypatch.undo()
+    monkeypatch.setattr(SimRobot, "command_arm", original)
     again = GraspExecutor(robot).execute(g.tcp, g.aperture)
     assert again.label is Outcome.SUCCESSFUL, again.reason
 
