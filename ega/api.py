@@ -1,5 +1,5 @@
-"""The public API for plugin authors: everything an embodiment, a vision backend or a ranker
-needs from ega, and nothing else.
+"""The public API for plugin authors: everything an embodiment, a vision backend, a ranker or a
+grasp source needs from ega, and nothing else.
 
 The built-in plugins (``ega.embodiments.*``, ``ega.vision_backends.*``) and the third-party
 example (``examples/ega-panda``) import from here only; an import-linter contract in the
