@@ -154,3 +154,29 @@ def test_large_file_end_to_end(tmp_path):
     counts = json.loads(result.stdout)["counts"]
     assert counts["primitives"] == 2000 and counts["contours"] == 200
     assert counts["similar_pairs"] > 0
+
+
+def test_verbosity_chooses_what_the_library_logs_show(tmp_path):
+    """The library logs (``logging``); ``ega -v`` shows its steps, ``-q`` only errors."""
+    import logging
+    import warnings
+
+    from ega.cli import show_logs
+
+    def run(*flags: str) -> str:
+        result = CliRunner().invoke(cli, [*flags, "hypotheses", str(tmp_path / "none.json")])
+        assert result.exit_code == 2  # the file is missing: the error shows at any level
+        return result.stderr
+
+    assert "ega: error:" in run("-q") and "ega: error:" in run("-v")
+    show_logs(logging.INFO)
+    try:
+        logger = logging.getLogger("ega.behaviour.loop")
+        assert logger.isEnabledFor(logging.INFO) and not logger.isEnabledFor(logging.DEBUG)
+        show_logs(logging.ERROR)
+        assert not logger.isEnabledFor(logging.WARNING)
+        with warnings.catch_warnings():
+            warnings.simplefilter("always")
+            assert logging.getLogger("py.warnings").level == logging.ERROR  # warnings hidden
+    finally:
+        show_logs(logging.WARNING)

@@ -19,6 +19,7 @@ Rules it applies (:class:`~ega.behaviour.exploration.RunConfig`):
 
 from __future__ import annotations
 
+import logging
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -41,6 +42,8 @@ if TYPE_CHECKING:
 STAGES = ("capture", "perception", "hypotheses", "ranking", "filtering", "execution")
 TO_GRASP = ("perception", "hypotheses", "ranking", "filtering")
 """The stages from a capture to its chosen grasp (the images in hand to a grasp to execute)."""
+
+log = logging.getLogger(__name__)
 
 Tried = list[tuple[int, NDArray[np.float64]]]
 """(EGA type, T_world_tcp) of attempts."""
@@ -170,6 +173,7 @@ def explore(cfg: RunConfig, parts: LoopParts, summary: RunSummary, tried: Tried,
         if parts.on_capture is not None:
             parts.on_capture(prims, grasps, filtered)
         summary.last_funnel = filtered.funnel()
+        log.info("capture %d: %s", summary.captures, summary.last_funnel)
         last = (grasps, list(filtered.verdict))
         if not filtered.accepted:
             summary.stop_reason = ("nothing left to try: no hypothesis passed the "
@@ -181,6 +185,8 @@ def explore(cfg: RunConfig, parts: LoopParts, summary: RunSummary, tried: Tried,
                 result = parts.execute(grasps, k, filtered, carry_planner, prims)
             label = result.label.value
             parts.recorder.record_attempt(hyp_ids[k], result, aimed_at)
+            log.info("attempt %d: EGA %d at %s: %s", summary.attempts + 1, int(grasps.ega[k]),
+                     aimed_at or "nothing", label)
             truth = result.ground_truth
             summary.count(label, int(grasps.ega[k]))
             summary.lifted += truth.truth.value == "held"
@@ -203,6 +209,7 @@ def explore(cfg: RunConfig, parts: LoopParts, summary: RunSummary, tried: Tried,
     else:
         summary.stop_reason = f"attempt budget of {cfg.attempts} spent"
     parts.recorder.finish()
+    log.info("run ends: %s", summary.stop_reason)
     if last is not None:
         summary.left = parts.left_behind(*last)
     return summary

@@ -7,8 +7,10 @@ errors (exit status 2) for free.
 
 from __future__ import annotations
 
+import logging
 import os
 import sys
+from typing import Any
 
 import click
 
@@ -42,8 +44,42 @@ COMMANDS: dict[str, tuple[str, str]] = {
 @click.group(cls=EgaGroup, commands_table=COMMANDS,
              context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(__version__, "--version", prog_name="ega")
-def cli() -> None:
+@click.option("-v", "--verbose", count=True,
+              help="Show what the library logs: -v its steps (each capture, each attempt, "
+                   "each bench round), -vv everything.")
+@click.option("-q", "--quiet", is_flag=True,
+              help="Show errors only: no warnings (e.g. a scene that did not settle cleanly).")
+def cli(verbose: int, quiet: bool) -> None:
     """ega: grasp unknown objects from co-planar, co-coloured 3D edges."""
+    show_logs(logging.ERROR if quiet else
+              (logging.WARNING, logging.INFO, logging.DEBUG)[min(verbose, 2)])
+
+
+class _Stderr(logging.StreamHandler):  # type: ignore[type-arg]
+    """A handler writing to whatever ``sys.stderr`` is when a record comes (click's test
+    runner swaps it)."""
+
+    @property  # type: ignore[override]
+    def stream(self) -> Any:
+        return sys.stderr
+
+    @stream.setter
+    def stream(self, value: Any) -> None:
+        pass
+
+
+def show_logs(level: int) -> None:
+    """Send the library's log records (the ``ega`` loggers) and Python warnings at ``level``
+    and above to stderr as ``ega: LEVEL: message`` lines: the library logs, the command line
+    chooses what to show."""
+    handler = _Stderr()
+    handler.setFormatter(logging.Formatter("ega: %(levelname)s: %(message)s"))
+    logging.captureWarnings(True)
+    for name in ("ega", "py.warnings"):
+        logger = logging.getLogger(name)
+        logger.handlers[:] = [handler]
+        logger.setLevel(level)
+        logger.propagate = False
 
 
 def main(argv: list[str] | None = None) -> None:

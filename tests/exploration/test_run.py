@@ -263,3 +263,16 @@ def test_planner_timeouts_and_no_ik_are_counted_not_fatal(tmp_path, monkeypatch)
     with EpisodicMemory(tmp_path / "m.db") as memory:
         f = json.loads(memory.db.execute("SELECT filter_counts FROM captures").fetchone()[0])
     assert f["no_path"] >= 1 and f["accepted"] == 0
+
+
+def test_verbose_run_logs_each_capture_and_attempt_and_quiet_shows_none(tmp_path):
+    args = ["run", "--embodiment", EMBODIMENT, "--backend", "oracle", "--attempts", "1"]
+    loud = CliRunner().invoke(cli, ["-v", *args, "--memory", str(tmp_path / "v.db")])
+    assert loud.exit_code == 0, loud.output
+    assert "ega: INFO: capture 1: " in loud.stderr and "hypotheses" in loud.stderr
+    assert "ega: INFO: attempt 1: EGA " in loud.stderr and "ega: INFO: run ends: " in loud.stderr
+    quiet = CliRunner().invoke(cli, ["-q", *args, "--memory", str(tmp_path / "q.db")])
+    assert quiet.exit_code == 0, quiet.output
+    assert "ega: INFO" not in quiet.stderr and "ega: WARNING" not in quiet.stderr
+    default = CliRunner().invoke(cli, [*args, "--memory", str(tmp_path / "d.db")])
+    assert "ega: INFO" not in default.stderr
