@@ -159,7 +159,6 @@ def test_large_file_end_to_end(tmp_path):
 def test_verbosity_chooses_what_the_library_logs_show(tmp_path):
     """The library logs (``logging``); ``ega -v`` shows its steps, ``-q`` only errors."""
     import logging
-    import warnings
 
     from ega.cli import show_logs
 
@@ -175,8 +174,6 @@ def test_verbosity_chooses_what_the_library_logs_show(tmp_path):
         assert logger.isEnabledFor(logging.INFO) and not logger.isEnabledFor(logging.DEBUG)
         show_logs(logging.ERROR)
         assert not logger.isEnabledFor(logging.WARNING)
-        with warnings.catch_warnings():
-            warnings.simplefilter("always")
-            assert logging.getLogger("py.warnings").level == logging.ERROR  # warnings hidden
+        assert logging.getLogger("py.warnings").level == logging.ERROR  # warnings hidden too
     finally:
         show_logs(logging.WARNING)

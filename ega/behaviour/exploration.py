@@ -28,18 +28,13 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ega.behaviour.loop import (  # noqa: F401 (re-exported: the run's public names)
-    STAGES,
-    TO_GRASP,
-    LoopParts,
-    explore,
-)
+from ega.behaviour.loop import STAGES, LoopParts, explore
 from ega.errors import EgaError
 from ega.geometry.oppositions import Oppositions
 from ega.geometry.params import EgaParams
 from ega.grasping.grasp_sources import make_grasp_source
 from ega.grasping.rankers import checked_scores
-from ega.outcome import LABELS, SCENE_CHANGING  # noqa: F401 (SCENE_CHANGING re-exported)
+from ega.outcome import LABELS
 from ega.primitives import PrimitiveSet
 from ega.robot.carry import CarryScene, held_outline
 from ega.robot.clearance import contour_points
@@ -131,7 +126,8 @@ class RunSummary:
     wall: float = 0.0
     to_grasp: list[float] = field(default_factory=list)
     """Per capture that chose a grasp: seconds from the images to that grasp (the
-    :data:`TO_GRASP` stages; the last capture of a run that found nothing is not counted)."""
+    :data:`~ega.behaviour.loop.TO_GRASP` stages; the last capture of a run that found nothing
+    is not counted)."""
 
     def count(self, label: str, ega: int) -> None:
         """Add one attempt's label."""

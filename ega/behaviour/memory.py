@@ -26,7 +26,7 @@ from ega.camera import CameraModel
 from ega.errors import InputError
 from ega.geometry.oppositions import SENSE_NAMES, Oppositions
 from ega.learning.features import FEATURE_NAMES
-from ega.outcome import LABELS  # noqa: F401 (re-exported)
+from ega.outcome import LABELS
 from ega.surfaces import SeenSurface, decode_depth, encode_depth
 
 SCHEMA_VERSION = 2

@@ -19,8 +19,6 @@ from typing import Any
 from ega.bench.protocols import Round
 from ega.outcome import LABELS
 
-OUTCOMES = LABELS
-
 
 def run_round(job: Round) -> dict[str, Any]:
     """Run one round (in the calling process) into a fresh memory file; its ``ega.run/1``
@@ -46,7 +44,7 @@ def _failed(job: Round, exc: BaseException) -> dict[str, Any]:
     return {"round": job.index, "number": job.number, "variant": job.variant,
             "protocol": job.protocol, "scene": job.scene, "seed": job.seed,
             "memory": job.memory, "error": f"{type(exc).__name__}: {exc}".splitlines()[0],
-            "attempts": 0, "outcomes": {k: 0 for k in OUTCOMES}, "objects": 0, "removed": 0,
+            "attempts": 0, "outcomes": {k: 0 for k in LABELS}, "objects": 0, "removed": 0,
             "truth": {"lifted": 0}, "seconds": {"total": 0.0}}
 
 
@@ -96,7 +94,7 @@ def metrics(rounds: Sequence[dict[str, Any]]) -> dict[str, Any]:
     from ega.behaviour.coverage import coverage
 
     attempts = sum(r["attempts"] for r in rounds)
-    outcomes = {k: sum(r["outcomes"].get(k, 0) for r in rounds) for k in OUTCOMES}
+    outcomes = {k: sum(r["outcomes"].get(k, 0) for r in rounds) for k in LABELS}
     lifted = sum(r["truth"]["lifted"] for r in rounds)
     placed = sum(r["objects"] for r in rounds)
     removed = sum(r["removed"] for r in rounds)

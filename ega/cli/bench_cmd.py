@@ -10,8 +10,6 @@ from ega.bench.protocols import VARIANTS as VARIANT_NAMES
 from ega.cli.base import LOOK_CHOICES, echo_json
 from ega.outcome import LABELS
 
-OUTCOMES = LABELS
-
 
 def _progress(summary: dict[str, Any], done: int, total: int) -> None:
     o = summary["outcomes"]
@@ -124,7 +122,7 @@ def table(doc: dict[str, Any]) -> str:
 
     head = (f"{'variant':<16}{'rounds':>7}{'attempts':>9}{'GSR [95% CI]':>16}"
             f"{'GSR(s)':>8}{'DR [95% CI]':>16}"
-            + "".join(f"{o:>13}" for o in OUTCOMES) + f"{'att/min':>9}")
+            + "".join(f"{o:>13}" for o in LABELS) + f"{'att/min':>9}")
     robot = doc["embodiment"] + (" (free gripper)" if doc.get("free_gripper") else "")
     lines = [f"{doc['protocol']} on {robot} (backend {doc['backend']}); wall "
              f"{doc['wall']:.0f} s with {doc['workers']} worker(s)", head, "-" * len(head)]
@@ -132,7 +130,7 @@ def table(doc: dict[str, Any]) -> str:
         lines.append(f"{name:<16}{m['rounds']:>7}{m['attempts']:>9}"
                      f"{_pct_ci(m['gsr'], m['gsr_ci']):>16}"
                      f"{100 * m['gsr_sensed']:>7.0f}%{_pct_ci(m['dr'], m['dr_ci']):>16}"
-                     + "".join(f"{m['outcomes'][o]:>13}" for o in OUTCOMES)
+                     + "".join(f"{m['outcomes'][o]:>13}" for o in LABELS)
                      + f"{m['attempts_per_min']:>9.1f}")
         if m["errors"]:
             lines.append(f"  {m['errors']} more round(s) failed, not counted above: see "
@@ -200,14 +198,14 @@ def learning_table(doc: dict[str, Any]) -> str:
     else:
         lines.append(f"model: {sec['model']} ({t['trainable']} attempts, {sec['units']} units)")
     head = (f"{'held-out ranker':<16}{'rounds':>7}{'attempts':>9}{'succ(s)':>8}{'GSR(s)':>8}"
-            f"{'lifted':>7}{'GSR':>7}{'DR':>7}" + "".join(f"{o[:5]:>7}" for o in OUTCOMES))
+            f"{'lifted':>7}{'GSR':>7}{'DR':>7}" + "".join(f"{o[:5]:>7}" for o in LABELS))
     lines += [f"held-out: seeds {held_seeds[0]}..{held_seeds[-1]}, the same scenes per ranker",
               head, "-" * len(head)]
     for name, m in doc["variants"].items():
         lines.append(f"{name:<16}{m['rounds']:>7}{m['attempts']:>9}"
                      f"{m['outcomes']['successful']:>8}{100 * m['gsr_sensed']:>7.0f}%"
                      f"{m['lifted']:>7}{100 * m['gsr']:>6.0f}%{100 * m['dr']:>6.0f}%"
-                     + "".join(f"{m['outcomes'][o]:>7}" for o in OUTCOMES))
+                     + "".join(f"{m['outcomes'][o]:>7}" for o in LABELS))
         if m["errors"]:
             lines.append(f"  {m['errors']} more round(s) failed, not counted above: see "
                          f"{doc['file']}")

@@ -8,7 +8,7 @@ from pathlib import Path
 import click
 
 from ega.cli.base import LOOK_CHOICES, echo_json
-from ega.outcome import LABELS  # noqa: F401 (re-exported)
+from ega.outcome import LABELS
 
 
 def _progress(done: int, budget: int, label: str) -> None:

@@ -7,7 +7,6 @@ from typing import Any
 
 from ega.outcome import LABELS
 
-OUTCOMES = LABELS
 COLOURS = {"successful": "#2ca02c", "unstable": "#ffbf00", "unsuccessful": "#7f7f7f",
            "collision": "#d62728", "aborted": "#9467bd"}
 
@@ -40,7 +39,7 @@ def _stacked(report: dict[str, Any], key: str, path: Path, what: str) -> Path:
         data = report[key][col]
         names = list(data)
         left = [0.0] * len(names)
-        for o in OUTCOMES:
+        for o in LABELS:
             share = [100.0 * data[n][o] / max(data[n]["attempts"], 1) for n in names]
             ax.barh(names, share, left=left, color=COLOURS[o], label=o)
             left = [a + b for a, b in zip(left, share, strict=True)]
@@ -53,7 +52,7 @@ def _stacked(report: dict[str, Any], key: str, path: Path, what: str) -> Path:
         ax.tick_params(labelsize=7)
     axes[0][0].set_ylabel(what)
     handles, labels = axes[0][0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="lower center", ncol=len(OUTCOMES), fontsize=7,
+    fig.legend(handles, labels, loc="lower center", ncol=len(LABELS), fontsize=7,
                frameon=False)
     fig.tight_layout(rect=(0, 0.08, 1, 1))
     fig.savefig(path, dpi=110)

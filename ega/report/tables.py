@@ -22,7 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from ega.errors import EgaError, InputError
-from ega.outcome import LABELS  # noqa: F401 (re-exported)
+from ega.outcome import LABELS
 
 FUNNEL = ("hypotheses", "outside_roi", "no_room", "unreachable", "tool_collision", "no_path",
           "accepted", "not_evaluated")

@@ -11,7 +11,6 @@ from ega.report.tables import FUNNEL
 
 SHORT = {"successful": "succ", "unstable": "unst", "unsuccessful": "fail", "collision": "coll",
          "aborted": "abrt"}
-OUTCOMES = LABELS
 
 
 def table(title: str, header: Sequence[str], rows: Sequence[Sequence[Any]],
@@ -42,18 +41,18 @@ def _outcome_table(title: str, data: dict[str, dict[str, dict[str, int]]], colum
     keys = list(dict.fromkeys(k for c in columns for k in data.get(c, {})))
     tags = [""] if len(columns) == 1 else [f"[{chr(65 + i)}] " for i in range(len(columns))]
     header = ["", *(f"{tag}{h}" if i == 0 else h for tag in tags
-                    for i, h in enumerate(["n", *extra, *(SHORT[o] for o in OUTCOMES)]))]
+                    for i, h in enumerate(["n", *extra, *(SHORT[o] for o in LABELS)]))]
     rows = []
     for k in keys:
         row: list[Any] = [k]
         for c in columns:
             t = data.get(c, {}).get(k)
             if t is None:
-                row += ["-"] * (1 + len(extra) + len(OUTCOMES))
+                row += ["-"] * (1 + len(extra) + len(LABELS))
                 continue
             n = t["attempts"]
             row += [n, *(t.get(e, 0) for e in extra)]
-            row += [f"{100.0 * t[o] / n:.0f}%" if percent and n else t[o] for o in OUTCOMES]
+            row += [f"{100.0 * t[o] / n:.0f}%" if percent and n else t[o] for o in LABELS]
         rows.append(row)
     legend = "" if len(columns) == 1 else "\n".join(
         f"{t.strip()} = {c}" for t, c in zip(tags, columns, strict=True)) + "\n"
@@ -66,8 +65,8 @@ def render(report: dict[str, Any]) -> str:
     out = [f"ega report: {len(report['runs'])} runs from {len(report['files'])} file(s); "
            f"columns: {', '.join(cols)}"]
 
-    rows = [[c, *(report["totals"][c][k] for k in ("attempts", *OUTCOMES))] for c in cols]
-    out.append(table("Outcomes", ["", "attempts", *(SHORT[o] for o in OUTCOMES)], rows))
+    rows = [[c, *(report["totals"][c][k] for k in ("attempts", *LABELS))] for c in cols]
+    out.append(table("Outcomes", ["", "attempts", *(SHORT[o] for o in LABELS)], rows))
 
     f = report["funnel"]
     names = [*FUNNEL, "captures"]

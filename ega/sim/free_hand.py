@@ -23,6 +23,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ega.geometry.oppositions import Oppositions
+from ega.sim.cache import write_cached
 from ega.sim.embodiment import SimulatedEmbodiment, kinematics_at, require_simulated
 from ega.sim.free_hand_models import (
     HAND_PREFIX,
@@ -34,7 +35,6 @@ from ega.sim.free_hand_models import (
     hand_urdf,
     probe_robot,
     urdf_root_to_tcp,
-    write_cached,
 )
 from ega.specs import GraspCapabilities
 
@@ -155,7 +155,8 @@ class FreeHand:
         T = urdf_root_to_tcp(kin.full_model, root, self.tcp_frame, kin.locked_positions)
         text = hand_urdf(kin.urdf_path, last, T, self.joint_limits, self.joint_speeds,
                          self.name)
-        return write_cached(text, self.name), frozenset(j.get("name", "") for j in joints)
+        path = write_cached(text, "free-hand", self.name, ".urdf")  # in the user cache
+        return path, frozenset(j.get("name", "") for j in joints)
 
     def _kinematics(self, locked: dict[str, float]) -> Kinematics:
         from ega.robot.kinematics import Kinematics

@@ -24,7 +24,6 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ega.errors import EgaError
-from ega.sim import cache
 
 VIRTUAL_JOINTS = ("free_x", "free_y", "free_z", "free_yaw", "free_pitch", "free_roll")
 """The virtual chain's joints (and position actuators), base to hand."""
@@ -136,12 +135,6 @@ def hand_urdf(urdf_path: Path, last_joint: str, T_root_tcp: NDArray[np.float64],
     out.extend(copy.deepcopy(j) for j in joints)
     ET.indent(out)
     return '<?xml version="1.0"?>\n' + ET.tostring(out, encoding="unicode") + "\n"
-
-
-def write_cached(text: str, stem: str, suffix: str = ".urdf") -> Path:
-    """Write a generated model once into the user cache (:mod:`ega.sim.cache`, folder
-    ``free-hand``), named by its content's hash; its path."""
-    return cache.write_cached(text, "free-hand", stem, suffix)
 
 
 # --- MJCF ------------------------------------------------------------------------------------

@@ -276,12 +276,10 @@ def dense_depth(left: NDArray[np.uint8], right: NDArray[np.uint8], rect: Rectifi
         empty = np.full((height, width), np.nan, np.float32)
         return DenseDepth(np.full((h, w), np.nan, np.float32), np.zeros((h, w), bool), empty,
                           camera, scale, (d_min, n_disp))
-    if p.channels == "luminance":
-        grey_l, grey_r = (np.asarray(cv2.cvtColor(img, cv2.COLOR_RGB2GRAY), dtype=np.uint8)
-                          for img in (small_l, small_r))
-        disparity = sgbm_disparity(grey_l, grey_r, d_min, n_disp, p)
-    else:
-        disparity = sgbm_disparity(small_l, small_r, d_min, n_disp, p)
+    pair = (small_l, small_r) if p.channels == "rgb" else tuple(
+        np.asarray(cv2.cvtColor(img, cv2.COLOR_RGB2GRAY), dtype=np.uint8)
+        for img in (small_l, small_r))
+    disparity = sgbm_disparity(pair[0], pair[1], d_min, n_disp, p)
     textured = textured_pixels(small_l, p.min_texture)
     kept = nearest_within(supported_disparity(disparity, textured, p), p.foreground_radius)
     with np.errstate(divide="ignore", invalid="ignore"):

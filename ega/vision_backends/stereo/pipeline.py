@@ -91,31 +91,61 @@ def _dense_window(pl: Primitives2D, left: NDArray[np.int64], prior: tuple[NDArra
     return at_jump, low, high
 
 
-def _near_side(rect: Rectification, pl: Primitives2D, left: NDArray[np.uint8],
-               right: NDArray[np.uint8], rec: Primitives3D, full: NDArray,
-               prior: tuple[NDArray, NDArray], p: StereoParams) -> Primitives3D:
-    """The left primitives still without a depth that sit at a depth jump, matched on their
-    near side (:mod:`~ega.vision_backends.stereo.occluding`); with ``near_side_agreement``,
-    only those that agree with the dense window's nearest disparity."""
+@dataclass(frozen=True, eq=False)
+class NearSide:
+    """The near-side window's match (:mod:`~ega.vision_backends.stereo.occluding`) of the left
+    primitives ``ids`` (sorted) that sit at a depth jump, computed once for both of its uses:
+    checking the edge matches there and matching those without one."""
+
+    ids: NDArray[np.int64]
+    high: NDArray[np.float64]
+    disparity: NDArray[np.float64]
+    score: NDArray[np.float64]
+    normal: NDArray[np.float64]
+
+    def confident(self, min_score: float) -> NDArray[np.bool_]:
+        """(len(ids),) a disparity found with a ZNCC of at least ``min_score``."""
+        return np.isfinite(self.disparity) & (self.score >= min_score)
+
+
+def near_side_at_jumps(pl: Primitives2D, left: NDArray[np.uint8], right: NDArray[np.uint8],
+                       rec: Primitives3D, full: NDArray, prior: tuple[NDArray, NDArray],
+                       p: StereoParams) -> NearSide:
+    """The near side of every left primitive at a depth jump (the dense disparities within the
+    prior's radius span more than ``recon.dense_spread``) that has no edge match in ``rec``,
+    and, when ``recon.near_side_agreement`` checks them, of those that have one."""
     r = p.recon
-    rest = np.setdiff1d(np.arange(len(pl)), rec.source[:, 0])
-    at_jump, low, high = _dense_window(pl, rest, prior, r.dense_spread)
-    rest, low, high = rest[at_jump], low[at_jump], high[at_jump]
-    d, score, normal = near_side_disparity(left, right, pl.uv[rest], pl.theta[rest], full,
-                                           low, high, r)
-    good = np.isfinite(d) & (score >= r.near_side_min_score)
+    u, v = nearest_pixel(pl.uv, prior[0].shape)
+    low, high = prior[0][v, u].astype(np.float64), prior[1][v, u].astype(np.float64)
+    with np.errstate(invalid="ignore"):
+        wanted = np.isfinite(low) & np.isfinite(high) & (high - low > r.dense_spread)
+    if r.near_side_agreement < 0:
+        wanted[rec.source[:, 0]] = False
+    ids = np.flatnonzero(wanted)
+    d, score, normal = near_side_disparity(left, right, pl.uv[ids], pl.theta[ids], full,
+                                           low[ids], high[ids], r)
+    return NearSide(ids, high[ids], d, score, normal)
+
+
+def _near_side(rect: Rectification, pl: Primitives2D, rec: Primitives3D, full: NDArray,
+               near: NearSide, p: StereoParams) -> Primitives3D:
+    """The left primitives still without a depth that sit at a depth jump, matched on their
+    near side; with ``near_side_agreement``, only those that agree with the dense window's
+    nearest disparity."""
+    r = p.recon
+    rest = ~np.isin(near.ids, rec.source[:, 0])
+    good = rest & near.confident(r.near_side_min_score)
     if r.near_side_agreement >= 0:
         with np.errstate(invalid="ignore"):
-            good &= np.abs(d - high) <= r.near_side_agreement
+            good &= np.abs(near.disparity - near.high) <= r.near_side_agreement
     assert p.match.z_range is not None  # resolved by with_search_depths
-    return at_disparities(rect.P1, pl, rest[good], d[good], full,
-                          r.near_side_offset * normal[good], rect.focal, rect.baseline,
+    return at_disparities(rect.P1, pl, near.ids[good], near.disparity[good], full,
+                          r.near_side_offset * near.normal[good], rect.focal, rect.baseline,
                           p.match.z_range, r)
 
 
-def near_side_disagrees(pl: Primitives2D, left: NDArray[np.uint8], right: NDArray[np.uint8],
-                        rec: Primitives3D, matches: Matches, full: NDArray,
-                        prior: tuple[NDArray, NDArray], p: StereoParams) -> NDArray[np.bool_]:
+def near_side_disagrees(pl: Primitives2D, rec: Primitives3D, matches: Matches, near: NearSide,
+                        p: StereoParams) -> NDArray[np.bool_]:
     """(M,) the edge matches of ``rec`` at a depth jump whose near-side window finds a
     confident disparity more than ``recon.near_side_agreement`` [px] from the edge match's:
     two independent measurements that disagree (all False when the check is off)."""
@@ -123,19 +153,16 @@ def near_side_disagrees(pl: Primitives2D, left: NDArray[np.uint8], right: NDArra
     out = np.zeros(len(rec), bool)
     if r.near_side_agreement < 0 or len(rec) == 0:
         return out
-    edge = np.flatnonzero(rec.source[:, 1] >= 0)
-    at_jump, low, high = _dense_window(pl, rec.source[edge, 0], prior, r.dense_spread)
-    edge, low, high = edge[at_jump], low[at_jump], high[at_jump]
-    if len(edge) == 0:
-        return out
-    ids = rec.source[edge, 0]
-    d, score, _ = near_side_disparity(left, right, pl.uv[ids], pl.theta[ids], full, low,
-                                      high, r)
+    edge = rec.source[:, 1] >= 0
+    pos = np.searchsorted(near.ids, rec.source[:, 0])
+    at_jump = edge & (pos < len(near.ids))
+    at_jump[at_jump] = near.ids[pos[at_jump]] == rec.source[at_jump, 0]
     by_left = np.full(len(pl), np.nan)
     by_left[matches.left] = matches.disparity
+    k = pos[at_jump]
     with np.errstate(invalid="ignore"):
-        out[edge] = (score >= r.near_side_min_score) & (np.abs(d - by_left[ids])
-                                                        > r.near_side_agreement)
+        out[at_jump] = near.confident(r.near_side_min_score)[k] & (
+            np.abs(near.disparity[k] - by_left[rec.source[at_jump, 0]]) > r.near_side_agreement)
     return out
 
 
@@ -295,16 +322,17 @@ class StereoBackend:
                 with np.errstate(invalid="ignore", over="ignore"):  # ±inf where SGBM found none
                     spread = prior[1] - prior[0]
                 drop = yield_to_dense(rec, pl, full, spread, p.recon)
-                if p.recon.near_side:
-                    drop |= near_side_disagrees(pl, left, right, rec, matches, full, prior, p)
+                near = near_side_at_jumps(pl, left, right, rec, full, prior, p) \
+                    if p.recon.near_side else None
+                if near is not None:
+                    drop |= near_side_disagrees(pl, rec, matches, near, p)
                 rec = subset(rec, ~drop)
                 rest = np.setdiff1d(np.arange(len(pl)), rec.source[:, 0])
                 extra = from_dense(rect.P1, pl, rest, full, spread, rect.focal,
                                    rect.baseline, p.match.z_range, p.recon)
                 rec = concatenate([rec, extra])
-                if p.recon.near_side:
-                    rec = concatenate([rec, _near_side(rect, pl, left, right, rec, full, prior,
-                                                       p)])
+                if near is not None:
+                    rec = concatenate([rec, _near_side(rect, pl, rec, full, near, p)])
         with timer.stage("contours"):
             il = rec.source[:, 0]
             contours, links = link_contours(
