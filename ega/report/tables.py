@@ -34,6 +34,13 @@ EGA_NAMES = {0: "non-EGA", 1: "EGA 1", 2: "EGA 2", 3: "EGA 3", 4: "EGA 4"}
 OBJECT_RULE = ("object = the ground-truth lifted object if one was lifted, else the object "
                "nearest to the TCP when the attempt began (what the grasp was aimed at)")
 UNKNOWN = "(unknown)"
+FUNNEL_LABELS = {"hypotheses": "hypotheses (GH)", "outside_roi": "outside ROI",
+                 "no_room": "no room for the fingers", "unreachable": "unreachable",
+                 "tool_collision": "tool in collision", "no_path": "no collision-free path",
+                 "accepted": "accepted", "not_evaluated": "not evaluated"}
+"""Table 1's row names, for the text, the HTML page and the funnel chart."""
+CONFIDENCE = 0.95
+"""Level of the intervals ``successful_ci`` (Wilson score interval)."""
 
 
 @dataclass
@@ -94,12 +101,13 @@ def _load_run(db: sqlite3.Connection, path: str, info: Any) -> Run:
               bool(cfg.get("free_gripper", False)), str(cfg.get("planning_world", "edges")))
     single = info.scene.split(":", 1)[1].split("@")[0] if info.scene.startswith("single:") \
         else None
-    for label, ega, truth_object, truth in db.execute(
-            "SELECT a.label, h.ega, a.truth_object, a.truth FROM attempts a JOIN hypotheses h "
+    for seq, label, ega, truth_object, truth in db.execute(
+            "SELECT a.seq, a.label, h.ega, a.truth_object, a.truth FROM attempts a "
+            "JOIN hypotheses h "
             "ON h.id = a.hypothesis_id WHERE a.run_id = ? ORDER BY a.seq", (info.id,)):
         t = json.loads(truth)
         obj = truth_object or t.get("nearest_object") or single or UNKNOWN
-        run.attempts.append({"label": label, "ega": int(ega), "object": obj,
+        run.attempts.append({"seq": int(seq), "label": label, "ega": int(ega), "object": obj,
                              "truth": str(t.get("truth", "none")),
                              "removed": bool(t.get("in_drop_zone", False))})
     for counts, fcounts in db.execute(
@@ -127,15 +135,28 @@ def _assign_columns(runs: list[Run]) -> None:
         r.column = "/".join([r.embodiment, *(part(r) for part in parts)])
 
 
-def _tally(rows: Sequence[dict[str, Any]]) -> dict[str, int]:
-    out = {"attempts": len(rows), **{k: 0 for k in LABELS}}
+def wilson(successes: int, trials: int, level: float = CONFIDENCE) -> tuple[float, float]:
+    """The Wilson score interval of ``successes / trials`` (scipy); (0, 1) for no trials."""
+    if trials <= 0:
+        return 0.0, 1.0
+    from scipy.stats import binomtest
+
+    ci = binomtest(successes, trials).proportion_ci(level, method="wilson")
+    return float(ci.low), float(ci.high)
+
+
+def _tally(rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
+    """Attempts, a count per sensed label, and ``successful_ci``: the 95 % interval of the
+    successful share (fractions 0..1)."""
+    out: dict[str, Any] = {"attempts": len(rows), **{k: 0 for k in LABELS}}
     for r in rows:
         out[r["label"]] += 1
+    out["successful_ci"] = list(wilson(out["successful"], len(rows)))
     return out
 
 
-def _by(runs: Sequence[Run], key: str) -> dict[str, dict[str, dict[str, int]]]:
-    out: dict[str, dict[str, dict[str, int]]] = {}
+def _by(runs: Sequence[Run], key: str) -> dict[str, dict[str, dict[str, Any]]]:
+    out: dict[str, dict[str, dict[str, Any]]] = {}
     for col in _columns(runs):
         rows = [a for r in runs if r.column == col for a in r.attempts]
         keys = sorted({str(a[key]) for a in rows})
@@ -231,8 +252,8 @@ def build_report(paths: Iterable[str | Path]) -> dict[str, Any]:
     }
 
 
-def _by_scene(runs: Sequence[Run]) -> dict[str, dict[str, dict[str, int]]]:
-    out: dict[str, dict[str, dict[str, int]]] = {}
+def _by_scene(runs: Sequence[Run]) -> dict[str, dict[str, dict[str, Any]]]:
+    out: dict[str, dict[str, dict[str, Any]]] = {}
     for col in _columns(runs):
         scenes = sorted({r.scene for r in runs if r.column == col})
         out[col] = {}

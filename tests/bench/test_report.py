@@ -65,7 +65,7 @@ def test_cli_json_and_plots(memory, tmp_path):
                                       "--json"])
     assert result.exit_code == 0, result.output
     data = json.loads(result.stdout)
-    assert data["format"] == "ega.report/1" and len(data["plots"]) == 4
+    assert data["format"] == "ega.report/1" and len(data["plots"]) == 6
     for p in data["plots"]:
         with open(p, "rb") as fh:
             assert fh.read(8) == b"\x89PNG\r\n\x1a\n"
