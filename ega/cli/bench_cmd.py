@@ -198,14 +198,14 @@ def learning_table(doc: dict[str, Any]) -> str:
     else:
         lines.append(f"model: {sec['model']} ({t['trainable']} attempts, {sec['units']} units)")
     head = (f"{'held-out ranker':<16}{'rounds':>7}{'attempts':>9}{'succ(s)':>8}{'GSR(s)':>8}"
-            f"{'lifted':>7}{'GSR':>7}{'DR':>7}" + "".join(f"{o[:5]:>7}" for o in LABELS))
+            f"{'lifted':>7}{'GSR':>7}{'DR':>7}" + "".join(f"{o:>{len(o) + 2}}" for o in LABELS))
     lines += [f"held-out: seeds {held_seeds[0]}..{held_seeds[-1]}, the same scenes per ranker",
               head, "-" * len(head)]
     for name, m in doc["variants"].items():
         lines.append(f"{name:<16}{m['rounds']:>7}{m['attempts']:>9}"
                      f"{m['outcomes']['successful']:>8}{100 * m['gsr_sensed']:>7.0f}%"
                      f"{m['lifted']:>7}{100 * m['gsr']:>6.0f}%{100 * m['dr']:>6.0f}%"
-                     + "".join(f"{m['outcomes'][o]:>7}" for o in LABELS))
+                     + "".join(f"{m['outcomes'][o]:>{len(o) + 2}}" for o in LABELS))
         if m["errors"]:
             lines.append(f"  {m['errors']} more round(s) failed, not counted above: see "
                          f"{doc['file']}")
