@@ -1,8 +1,10 @@
-"""The robot from its URDF's visual geometry (Pinocchio), drawn at a configuration.
+"""The robot from its URDF's visual geometry, drawn at a configuration.
 
-Primitive shapes (box, cylinder, sphere, capsule) are drawn as such, meshes through trimesh; the
-colours are the URDF materials'. The first draw into a recording creates ``/ega/robot/<geom>``;
-later draws only move the geoms (cheap enough to stream a trajectory to a live viewer).
+Pinocchio reads the kinematics (no meshes); :mod:`ega.viz.urdf` reads the visuals (primitive
+shapes as such, meshes through trimesh, an unreadable mesh replaced by its link's collision
+geometry with a one-line warning). The first draw into a recording creates
+``/ega/robot/<link>_<k>``; later draws only move the geoms (cheap enough to stream a
+trajectory to a live viewer).
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ from numpy.typing import ArrayLike, NDArray
 from ega.errors import EgaError, InputError
 from ega.viz import shapes
 from ega.viz.recording import SceneRecording
+from ega.viz.urdf import VisualGeom, read_visuals
 
 ROBOT = "/ega/robot"
 
@@ -37,13 +40,19 @@ class RobotVisual:
 
         self.urdf_path = Path(urdf_path)
         try:
-            self.model, _, self.visual = pin.buildModelsFromUrdf(
-                str(self.urdf_path), package_dirs=list(package_dirs))
+            self.model = pin.buildModelFromUrdf(str(self.urdf_path))
         except Exception as exc:
             raise InputError(str(self.urdf_path), "urdf", f"Pinocchio cannot load it: {exc}") \
                 from None
         self.data = self.model.createData()
-        self.vdata = pin.GeometryData(self.visual)
+        self.visuals: list[VisualGeom] = read_visuals(self.urdf_path, package_dirs)
+        """The pieces drawn, in path order (:class:`~ega.viz.urdf.VisualGeom`)."""
+        missing_links = sorted({v.link for v in self.visuals
+                                if not self.model.existFrame(v.link)})
+        if missing_links:
+            raise InputError(str(self.urdf_path), "link", f"a link Pinocchio knows, not "
+                             f"{missing_links[0]!r}")
+        self._frames = [self.model.getFrameId(v.link) for v in self.visuals]
         self.base_pose = np.eye(4) if base_pose is None else np.asarray(base_pose, float)
         names = [self.model.names[i] for i in range(1, self.model.njoints)]
         missing = [j for j in arm_joints if j not in names]
@@ -54,7 +63,6 @@ class RobotVisual:
         self.q_neutral = np.clip(pin.neutral(self.model), self.model.lowerPositionLimit,
                                  self.model.upperPositionLimit)
         self._drawn: set[int] = set()
-        self._lengthwise: set[str] = set()  # drawn as meshcat's y-axis cylinders: turn them
 
     @classmethod
     def of(cls, embodiment: Any) -> RobotVisual:
@@ -93,8 +101,9 @@ class RobotVisual:
 
         full = self.full_configuration(q, other)
         pin.forwardKinematics(self.model, self.data, full)
-        pin.updateGeometryPlacements(self.model, self.data, self.visual, self.vdata)
-        return [self.base_pose @ M.homogeneous for M in self.vdata.oMg]
+        pin.updateFramePlacements(self.model, self.data)
+        return [self.base_pose @ self.data.oMf[f].homogeneous @ v.origin
+                for f, v in zip(self._frames, self.visuals, strict=True)]
 
     def draw(self, rec: SceneRecording, q: ArrayLike,
              other: Mapping[str, float] | None = None) -> list[str]:
@@ -102,36 +111,28 @@ class RobotVisual:
         poses = self.geom_poses(q, other)
         first = id(rec) not in self._drawn or not rec.has(ROBOT)
         paths = []
-        for go, T in zip(self.visual.geometryObjects, poses, strict=True):
-            path = f"{ROBOT}/{go.name}"
+        for v, T in zip(self.visuals, poses, strict=True):
+            path = f"{ROBOT}/{v.name}"
             paths.append(path)
             if first:
-                self._draw_geom(rec, path, go, T)
-            elif go.name in self._lengthwise:
+                self._draw_geom(rec, path, v, T)
+            elif v.kind == "cylinder":  # meshcat's cylinders are along y
                 rec.set_transform(path, T @ shapes.ROT_Y_TO_Z)
             else:
                 rec.set_transform(path, T)
         self._drawn.add(id(rec))
         return paths
 
-    def _draw_geom(self, rec: SceneRecording, path: str, go: Any, T: NDArray) -> None:
-        g, rgba = go.geometry, np.asarray(go.meshColor, float)
-        kind = type(g).__name__
-        if kind == "Box":
-            shapes.draw_box(rec, path, 2 * np.asarray(g.halfSide), rgba, T)
-        elif kind == "Cylinder":
-            shapes.draw_cylinder(rec, path, g.radius, 2 * g.halfLength, rgba, T)
-            self._lengthwise.add(go.name)
-        elif kind == "Sphere":
-            shapes.draw_sphere(rec, path, g.radius, rgba, T)
-        elif kind == "Capsule":
-            shapes.draw_capsule(rec, path, g.radius, 2 * g.halfLength, rgba, T)
-        elif go.meshPath and Path(go.meshPath).is_file():
-            import trimesh
-
-            mesh: Any = trimesh.load(go.meshPath, force="mesh")
-            v = np.asarray(mesh.vertices) * np.asarray(go.meshScale)
-            shapes.draw_mesh(rec, path, v, mesh.faces, rgba, T)
+    @staticmethod
+    def _draw_geom(rec: SceneRecording, path: str, v: VisualGeom, T: NDArray) -> None:
+        if v.kind == "box":
+            shapes.draw_box(rec, path, v.size, v.rgba, T)
+        elif v.kind == "cylinder":
+            shapes.draw_cylinder(rec, path, v.size[0], v.size[1], v.rgba, T)
+        elif v.kind == "sphere":
+            shapes.draw_sphere(rec, path, v.size[0], v.rgba, T)
+        elif v.kind == "capsule":
+            shapes.draw_capsule(rec, path, v.size[0], v.size[1], v.rgba, T)
         else:
-            raise EgaError(f"{self.urdf_path.name}: cannot draw visual geom {go.name!r} "
-                           f"({kind})")
+            assert v.vertices is not None and v.faces is not None
+            shapes.draw_mesh(rec, path, v.vertices, v.faces, v.rgba, T)

@@ -124,7 +124,7 @@ def test_robot_from_its_urdf_then_only_moved(robot) -> None:
     rec = SceneRecording()
     vis = RobotVisual.of(robot)
     paths = vis.draw(rec, robot.home)
-    assert len(paths) == len(vis.visual.geometryObjects) == len(rec.children("/ega/robot"))
+    assert len(paths) == len(vis.visuals) == len(rec.children("/ega/robot")) > 0
     before = rec.command_count
     vis.draw(rec, robot.home + 0.1)
     assert rec.command_count - before == len(paths)  # set_transform only
