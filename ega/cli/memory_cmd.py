@@ -1,4 +1,4 @@
-"""``ega memory stats FILE`` and ``ega memory export FILE --csv DIR``."""
+"""``ega memory stats FILE``, ``export FILE --csv DIR`` and ``merge OUT IN...``."""
 
 from __future__ import annotations
 
@@ -15,7 +15,7 @@ def _open(file: str):  # noqa: ANN202 - EpisodicMemory, imported lazily
 
 @click.group()
 def memory() -> None:
-    """Inspect an episodic-memory file."""
+    """Inspect, export and merge episodic-memory files."""
 
 
 @memory.command()
@@ -55,3 +55,24 @@ def export(file: str, csv_dir: str) -> None:
     with _open(file) as mem:
         for path in mem.export_csv(csv_dir):
             click.echo(str(path))
+
+
+@memory.command()
+@click.argument("out", type=click.Path(dir_okay=False))
+@click.argument("inputs", nargs=-1, required=True, type=click.Path(dir_okay=False))
+@click.option("--json", "as_json", is_flag=True, help="Print the ega.memory-merge/1 JSON.")
+def merge(out: str, inputs: tuple[str, ...], as_json: bool) -> None:
+    """Add the runs of INPUTS to OUT (created when missing): runs keep their ids and
+    provenance; a run already in OUT or named twice is refused and nothing is written."""
+    from ega.behaviour.merge import merge_memories
+
+    result = merge_memories(out, inputs)
+    if as_json:
+        echo_json(result.to_json())
+        return
+    for run in result.runs:
+        moved = "" if run.id == run.source_id else f" (was run {run.source_id})"
+        click.echo(f"{run.source}: run {run.id}{moved}")
+    click.echo(f"merged {len(result.runs)} run(s), {result.captures} capture(s), "
+               f"{result.attempts} attempt(s) from {len(inputs)} file(s) into {out} "
+               f"({result.total_runs} run(s) now)")
