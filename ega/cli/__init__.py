@@ -28,6 +28,8 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "hypotheses": ("ega.cli.hypotheses_cmd", "Grasp hypotheses of a primitives file, best first."),
     "learn": ("ega.cli.learn_cmd", "Train the grasp ranker on an episodic memory; evaluate it."),
     "run": ("ega.cli.run_cmd", "Run the grasping behaviour on a scene; every attempt remembered."),
+    "rerun": ("ega.cli.rerun_cmd", "Run a recorded run again from its memory; or write its "
+              "settings as a config file."),
     "memory": ("ega.cli.memory_cmd", "Inspect an episodic-memory file (stats, CSV export)."),
     "report": ("ega.cli.report_cmd", "The paper's tables (1-5) and plots from episodic memories."),
     "bench": ("ega.cli.bench_cmd", "Benchmarks: single, complex, pile, packed, learning."),

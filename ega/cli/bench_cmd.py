@@ -8,6 +8,7 @@ import click
 
 from ega.bench.protocols import VARIANTS as VARIANT_NAMES
 from ega.cli.base import LOOK_CHOICES, echo_json
+from ega.cli.config import config_option, write_options
 from ega.outcome import LABELS
 
 
@@ -21,6 +22,7 @@ def _progress(summary: dict[str, Any], done: int, total: int) -> None:
 
 
 @click.command()
+@config_option()
 @click.argument("protocol",
                 type=click.Choice(["single", "complex", "pile", "packed", "learning"]))
 @click.option("--embodiment", required=True, help="Registered embodiment (ega embodiments).")
@@ -90,6 +92,7 @@ def bench(protocol: str, embodiment: str, rounds: int | None, attempts: int | No
         claim_directory(Path(out_dir) / "learning", on_existing)
         _learning(embodiment, rounds, attempts, seed, workers, backend, out_dir, ucb, as_json,
                   bool(compare or objects or free_gripper or variant != "ega+verticality"))
+        _write_back(out_dir, protocol)
         return
     if ucb is not None:
         raise click.UsageError("--ucb applies to the learning protocol only")
@@ -102,6 +105,7 @@ def bench(protocol: str, embodiment: str, rounds: int | None, attempts: int | No
                f"{out_dir}/{protocol}/", err=True)
     doc = run_bench(jobs, workers=workers, out=out_dir, progress=_progress,
                     on_existing=on_existing)
+    _write_back(out_dir, protocol)
     if doc["resumed"]:
         click.echo(f"resumed: {doc['resumed']} of {len(jobs)} rounds kept from the earlier "
                    "bench", err=True)
@@ -109,6 +113,15 @@ def bench(protocol: str, embodiment: str, rounds: int | None, attempts: int | No
         echo_json(doc)
         return
     click.echo(table(doc))
+
+
+def _write_back(out_dir: str, protocol: str) -> None:
+    """The bench's options as ``OUT/PROTOCOL/bench.toml``: ``ega bench PROTOCOL --config`` on
+    it (with another --out) runs the same bench again."""
+    path = write_options(f"{out_dir}/{protocol}/bench.toml",
+                         f"ega bench {protocol} --config {out_dir}/{protocol}/bench.toml "
+                         "--out OTHER_DIR")
+    click.echo(f"options: {path}", err=True)
 
 
 def _pct_ci(value: float, ci: tuple[float, float]) -> str:

@@ -4,11 +4,16 @@ from __future__ import annotations
 
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import click
 
 from ega.cli.base import LOOK_CHOICES, echo_json
+from ega.cli.config import config_option, file_values
 from ega.outcome import LABELS
+
+if TYPE_CHECKING:
+    from ega.behaviour.exploration import RunConfig, RunSummary
 
 
 def _progress(done: int, budget: int, label: str) -> None:
@@ -21,14 +26,24 @@ def _progress(done: int, budget: int, label: str) -> None:
         click.echo(line, err=True)
 
 
+def _run_config_fields() -> list[str]:
+    """Keys a config file may give ``ega run`` beyond its options: every run setting."""
+    from dataclasses import fields
+
+    from ega.behaviour.exploration import RunConfig
+
+    return [f.name for f in fields(RunConfig)]
+
+
 @click.command()
+@config_option(extra=_run_config_fields)
 @click.option("--embodiment", required=True, help="Registered embodiment (ega embodiments).")
 @click.option("--scene", default="default", show_default=True, help="Preset or TOML file.")
 @click.option("--attempts", type=click.IntRange(min=1), default=30, show_default=True)
 @click.option("--seed", type=int, default=0, show_default=True)
 @click.option("--backend", default="stereo", show_default=True, help="Vision backend.")
 @click.option("--ranker", default="verticality", show_default=True, help="NAME or NAME:ARG.")
-@click.option("--memory", "memory_path", default="ega-memory.db", show_default=True,
+@click.option("--memory", default="ega-memory.db", show_default=True,
               type=click.Path(dir_okay=False), help="Episodic-memory file (SQLite).")
 @click.option("--resume", is_flag=True, help="Continue the last unfinished run in --memory.")
 @click.option("--max-accepted", type=click.IntRange(min=1), default=1, show_default=True,
@@ -44,23 +59,48 @@ def _progress(done: int, budget: int, label: str) -> None:
 @click.option("--json", "as_json", is_flag=True, help="Print ega.run/1 JSON.")
 @click.option("--viz", is_flag=True, help="Show the run in meshcat (127.0.0.1).")
 def run(embodiment: str, scene: str, attempts: int, seed: int, backend: str, ranker: str,
-        memory_path: str, resume: bool, max_accepted: int, planning_world: str, look: str,
+        memory: str, resume: bool, max_accepted: int, planning_world: str, look: str,
         as_json: bool, viz: bool) -> None:
-    """Look, hypothesise, rank, filter, grasp, sense, remember — until the budget is spent."""
-    from ega.behaviour.exploration import Exploration, RunConfig
+    """Look, hypothesise, rank, filter, grasp, sense, remember — until the budget is spent.
+
+    Every setting of the run is stored with it in the memory: `ega rerun MEMORY` runs it
+    again, `ega rerun MEMORY --write-config FILE.toml` writes it as a --config file."""
+    from ega.behaviour.exploration import RunConfig
     from ega.cli.base import warn_broken_plugins
+    from ega.cli.config import check_fields
 
     warn_broken_plugins()
+    more = file_values()
+    check_fields(more, RunConfig(embodiment=embodiment))
     config = RunConfig(embodiment=embodiment, scene=scene, attempts=attempts, seed=seed,
-                       backend=backend, ranker=ranker, memory=memory_path,
-                       max_accepted=max_accepted, planning_world=planning_world, look=look)
-    if not resume and Path(memory_path).is_file():
-        from ega.behaviour.memory import EpisodicMemory
+                       backend=backend, ranker=ranker, memory=memory,
+                       max_accepted=max_accepted, planning_world=planning_world, look=look,
+                       **more)
+    if not resume:
+        say_if_appending(memory)
+    execute(config, resume=resume, as_json=as_json, viz=viz)
 
-        with EpisodicMemory(memory_path, read_only=True) as earlier:
-            runs = len(earlier.runs())
-        click.echo(f"appending a new run to {memory_path}, which holds {runs} run"
-                   f"{'' if runs == 1 else 's'} (--memory FILE for a file of its own)", err=True)
+
+def say_if_appending(memory: str) -> None:
+    """One stderr line when a new run goes into a memory file that already holds runs."""
+    if not Path(memory).is_file():
+        return
+    from ega.behaviour.memory import EpisodicMemory
+
+    with EpisodicMemory(memory, read_only=True) as earlier:
+        runs = len(earlier.runs())
+    click.echo(f"appending a new run to {memory}, which holds {runs} run"
+               f"{'' if runs == 1 else 's'} (--memory FILE for a file of its own)", err=True)
+
+
+def execute(config: RunConfig, *, resume: bool = False, as_json: bool = False,
+            viz: bool = False) -> RunSummary:
+    """Run ``config`` with the progress bar (and the live viewer), print its summary (or the
+    ``ega.run/1`` JSON); the summary is returned."""
+    from ega.behaviour.exploration import Exploration
+
+    embodiment, scene, seed = config.embodiment, config.scene, config.seed
+    backend, ranker, memory_path = config.backend, config.ranker, config.memory
     viewer = None
     if viz:
         from ega.viz import RunViewer  # type: ignore[attr-defined]
@@ -71,7 +111,7 @@ def run(embodiment: str, scene: str, attempts: int, seed: int, backend: str, ran
     data = summary.to_json()
     if as_json:
         echo_json(data)
-        return
+        return summary
     click.echo(f"\nrun {summary.run_id}: {embodiment} on {scene} (seed {seed}, backend "
                f"{backend}, ranker {ranker}) — {summary.stop_reason}")
     header = f"{'EGA':<6}{'attempts':>9}" + "".join(f"{k:>14}" for k in LABELS)
@@ -94,3 +134,4 @@ def run(embodiment: str, scene: str, attempts: int, seed: int, backend: str, ran
         click.echo(f"from the images to the chosen grasp: median {sec['to_grasp_median']:.2f} s "
                    f"(captures that chose one)")
     click.echo(f"memory: {memory_path}")
+    return summary
