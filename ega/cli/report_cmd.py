@@ -1,6 +1,11 @@
-"""``ega report FILE... [--plots DIR] [--json]``: the paper's tables from episodic memories."""
+"""``ega report FILE... [--plots DIR] [--html OUT.html [--attempt RUN:ATTEMPT]] [--json]``: the
+paper's tables from episodic memories, as text, PNG plots, JSON or one HTML page."""
 
 from __future__ import annotations
+
+import time
+from pathlib import Path
+from typing import Any
 
 import click
 
@@ -10,9 +15,18 @@ from ega.cli.base import echo_json
 @click.command()
 @click.argument("files", nargs=-1, required=True, type=click.Path())
 @click.option("--plots", "plots_dir", type=click.Path(file_okay=False),
-              help="Write PNG plots (outcomes per grasp type, object, scene; funnel) here.")
+              help="Write PNG plots (funnel; success with intervals per grasp type and "
+                   "object; outcomes per grasp type, object, scene) here.")
+@click.option("--html", "html_out", type=click.Path(dir_okay=False, path_type=Path),
+              help="Write one self-contained page (tables, plots, a viewer snapshot of one "
+                   "attempt written beside it) here.")
+@click.option("--attempt", "attempt_spec", metavar="RUN:ATTEMPT",
+              help="--html: the attempt shown in the viewer snapshot (RUN as numbered in the "
+                   "page's runs table, ATTEMPT within the run, both from 1; 'none' for no "
+                   "snapshot). Default: the first successful attempt.")
 @click.option("--json", "as_json", is_flag=True, help="Print the ega.report/1 JSON.")
-def report(files: tuple[str, ...], plots_dir: str | None, as_json: bool) -> None:
+def report(files: tuple[str, ...], plots_dir: str | None, html_out: Path | None,
+           attempt_spec: str | None, as_json: bool) -> None:
     """Tables 1-5 of the paper (filter funnel, hypothesis counts, outcomes per object, per
     scene, types of the successful grasps) and sensed-vs-truth, from memory FILES (or
     directories of them, e.g. a bench directory); one column per embodiment (or per
@@ -20,15 +34,65 @@ def report(files: tuple[str, ...], plots_dir: str | None, as_json: bool) -> None
     from ega.report.tables import build_report
     from ega.report.text import render
 
+    if attempt_spec is not None and html_out is None:
+        raise click.UsageError("--attempt needs --html")
     data = build_report(files)
     if plots_dir:
         from ega.report.plots import write_plots
 
         written = write_plots(data, plots_dir)
         data["plots"] = [str(p) for p in written]
+    if html_out is not None:
+        data["html"] = _write_html(data, html_out, attempt_spec)
     if as_json:
         echo_json(data)
         return
     click.echo(render(data), nl=False)
     for p in data.get("plots", []):
         click.echo(f"plot: {p}")
+    if html_out is not None:
+        page = data["html"]
+        if page["snapshot"] is not None:
+            click.echo(f"snapshot: {page['snapshot']} ({page['caption']})")
+        click.echo(f"page: {page['page']} ({page['bytes'] / 1e6:.1f} MB)")
+
+
+def _write_html(data: dict[str, Any], out: Path, attempt_spec: str | None) -> dict[str, Any]:
+    """The page and (unless ``none``) the snapshot beside it; what was written."""
+    from ega.errors import EgaError
+    from ega.report.html import render_page
+    from ega.report.plots import render_plots
+    from ega.report.snapshot import check_attempt, default_attempt, parse_attempt
+
+    pick = None if attempt_spec == "none" else (
+        default_attempt(data) if attempt_spec is None else parse_attempt(attempt_spec))
+    if pick is not None:
+        check_attempt(data, *pick)  # a wrong number fails before the slow parts
+    snapshot = None
+    info: dict[str, Any] = {"page": str(out), "snapshot": None, "caption": None}
+    if pick is not None:
+        t0 = time.perf_counter()
+        path, caption = _snapshot(data, *pick, out)
+        snapshot = (path.name, caption)
+        info.update(snapshot=str(path), caption=caption,
+                    snapshot_seconds=round(time.perf_counter() - t0, 1))
+    page = render_page(data, render_plots(data), snapshot)
+    try:
+        out.write_text(page, encoding="utf-8")
+    except OSError as exc:
+        raise EgaError(f"{out}: cannot write the page: {exc.strerror}") from None
+    info["bytes"] = len(page.encode("utf-8"))
+    return info
+
+
+def _snapshot(data: dict[str, Any], run: int, attempt: int, out: Path) -> tuple[Path, str]:
+    """Draw the attempt with the viewer and save its page beside ``out``."""
+    from ega.report.snapshot import attempt_scene, snapshot_path
+    from ega.viz import RunViewer
+
+    scene = attempt_scene(data, run, attempt)
+    viewer = RunViewer(scene.embodiment)
+    viewer.capture(scene.world, scene.primitives)
+    viewer.hypotheses(scene.grasps, scene.verdicts)
+    viewer.attempt(scene.tcp, scene.label)
+    return viewer.save_html(snapshot_path(out, run, attempt)), scene.caption

@@ -238,7 +238,8 @@ def build_report(paths: Iterable[str | Path]) -> dict[str, Any]:
         "runs": [{"file": r.file, "id": r.id, "column": r.column, "embodiment": r.embodiment,
                   "scene": r.scene, "grasp_source": r.grasp_source, "ranker": r.ranker,
                   "backend": r.backend, "seed": r.seed, "attempts": len(r.attempts),
-                  "captures": len(r.captures)} for r in runs],
+                  "captures": len(r.captures), "labels": [a["label"] for a in r.attempts]}
+                 for r in runs],
         "totals": {c: _tally([a for r in runs if r.column == c for a in r.attempts])
                    for c in _columns(runs)},
         "funnel": funnel(runs),
