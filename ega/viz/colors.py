@@ -10,6 +10,10 @@ EGA_COLORS: dict[int, tuple[float, float, float]] = {
 }
 """Hypotheses before filtering (and those the filters never reached), by EGA type."""
 
+EGA_NAMES: dict[int, str] = {1: "encompass", 2: "inside-out", 3: "pinch from above",
+                             4: "pinch from the side"}
+"""What the legend calls each EGA type."""
+
 VERDICT_COLORS: dict[str, tuple[float, float, float]] = {
     "accepted": (0.10, 0.90, 0.10),         # green
     "outside_roi": (0.55, 0.55, 0.55),      # grey
@@ -33,4 +37,6 @@ UNKNOWN_COLOR = (1.0, 1.0, 1.0)
 """Anything not in the tables above (an unknown EGA type, verdict or label)."""
 
 TRAJECTORY_COLOR = (1.0, 1.0, 1.0)
+"""The executed TCP path."""
 CAMERA_COLOR = (0.1, 0.1, 0.1)
+"""The stereo cameras' view frustums."""

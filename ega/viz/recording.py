@@ -202,8 +202,9 @@ class SceneRecording:
                                "meshcat.Visualizer or an object with send_packed()")
         return len(commands)
 
-    def static_html(self, title: str = "ega") -> str:
-        """A self-contained HTML page of the scene (no network access needed to view it)."""
+    def static_html(self, title: str = "ega", overlay: str = "") -> str:
+        """A self-contained HTML page of the scene (no network access needed to view it);
+        ``overlay``: HTML put over the scene (the legend, :mod:`ega.viz.legend`)."""
         if not VIEWER_JS.is_file():
             raise EgaError(f"meshcat's viewer bundle is missing: {VIEWER_JS} (reinstall meshcat)")
         js = VIEWER_JS.read_text(encoding="utf-8")
@@ -221,13 +222,13 @@ class SceneRecording:
             '<script>\nvar viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));\n'
             f"{commands}</script>\n"
             "<style>body {margin: 0;} #meshcat-pane {width: 100vw; height: 100vh; "
-            "overflow: hidden;}</style>\n</body>\n</html>\n")
+            f"overflow: hidden;}}</style>\n{overlay}</body>\n</html>\n")
 
-    def save_html(self, path: str | Path, title: str = "ega") -> Path:
+    def save_html(self, path: str | Path, title: str = "ega", overlay: str = "") -> Path:
         """Write :meth:`static_html` to ``path``; returns the path."""
         out = Path(path)
         try:
-            out.write_text(self.static_html(title), encoding="utf-8")
+            out.write_text(self.static_html(title, overlay), encoding="utf-8")
         except OSError as exc:
             raise EgaError(f"{out}: cannot write the page: {exc.strerror}") from None
         return out

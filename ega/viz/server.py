@@ -7,6 +7,8 @@ header, when there is one, names one of them too (any other name — a DNS-rebin
 cross-site script or WebSocket — gets 404) and exits by itself when its parent process goes
 away (polled every 0.5 s), besides the parent's own clean-up (:class:`ega.viz.live.LiveServer`).
 
+The page at ``/static/`` is meshcat's own with the colour legend (:mod:`ega.viz.legend`).
+
 Prints ``zmq_url=…`` and ``web_url=…`` on stdout, one line each, once it is listening.
 """
 
@@ -49,6 +51,31 @@ def _LocalRequest() -> Any:
     return LocalRequest()
 
 
+def index_page() -> str:
+    """meshcat's ``index.html`` (the live viewer page) with the colour legend."""
+    from meshcat.servers.zmqserver import VIEWER_HTML, VIEWER_ROOT
+
+    from ega.viz.legend import with_legend
+
+    with open(os.path.join(VIEWER_ROOT, VIEWER_HTML), encoding="utf-8") as f:
+        return with_legend(f.read())
+
+
+def _index_handler() -> Any:
+    """A tornado handler of :func:`index_page` (not cached, like meshcat's static files)."""
+    from tornado.web import RequestHandler
+
+    page = index_page()
+
+    class IndexHandler(RequestHandler):  # type: ignore[misc]
+        def get(self) -> None:
+            self.set_header("Content-Type", "text/html; charset=utf-8")
+            self.set_header("Cache-Control", "no-store, no-cache, must-revalidate, max-age=0")
+            self.write(page)
+
+    return IndexHandler
+
+
 def make_bridge(web_port: int | None = None, zmq_port: int | None = None) -> Any:
     """A meshcat ``ZMQWebSocketBridge`` whose web server listens on :data:`HOST` only
     (``None`` ports: the first free one from meshcat's defaults 7000 / 6000)."""
@@ -56,10 +83,13 @@ def make_bridge(web_port: int | None = None, zmq_port: int | None = None) -> Any
 
     class LocalBridge(ZMQWebSocketBridge):  # type: ignore[misc]
         def make_app(self) -> Any:
-            from tornado.routing import Rule
+            from tornado.routing import PathMatches, Rule
             from tornado.web import _ApplicationRouter
 
             app = super().make_app()
+            # meshcat's page with the colour legend (ega.viz.legend) in place of its own
+            index = Rule(PathMatches(r"/static/(?:index\.html)?"), _index_handler())
+            app.wildcard_router.rules.insert(0, app.wildcard_router.process_rule(index))
             # only requests addressed to this machine by name, from a page of this machine,
             # reach the viewer (DNS rebinding, cross-site requests)
             app.default_router = _ApplicationRouter(

@@ -18,6 +18,7 @@ from ega.errors import EgaError
 from ega.geometry.oppositions import Oppositions
 from ega.primitives import PrimitiveSet
 from ega.viz import scene
+from ega.viz.legend import legend_html
 from ega.viz.recording import SceneRecording
 from ega.viz.robot import RobotVisual
 
@@ -211,13 +212,13 @@ class RunViewer:
 
     # --- output ----------------------------------------------------------------------------
 
-    def static_html(self) -> str:
-        """The recorded scene as one self-contained HTML page."""
-        return self.recording.static_html()
+    def static_html(self, legend: bool = True) -> str:
+        """The recorded scene as one self-contained HTML page, with the colour legend."""
+        return self.recording.static_html(overlay=legend_html() if legend else "")
 
-    def save_html(self, path: str | Path) -> Path:
+    def save_html(self, path: str | Path, legend: bool = True) -> Path:
         """Write :meth:`static_html` to ``path``."""
-        return self.recording.save_html(path)
+        return self.recording.save_html(path, overlay=legend_html() if legend else "")
 
     def close(self) -> None:
         """Stop the live server, if any (the recording stays)."""

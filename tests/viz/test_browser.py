@@ -63,10 +63,36 @@ def test_static_export_renders_offline(viewer, tmp_path: Path) -> None:
 
 
 def test_an_empty_page_has_no_object_colours(tmp_path: Path) -> None:
-    page = RunViewer().save_html(tmp_path / "empty.html")
+    page = RunViewer().save_html(tmp_path / "empty.html", legend=False)
     img = rgb_of(screenshot(page, tmp_path / "empty.png"))
     frac = colour_fractions(img)  # only meshcat's thin axes
     assert frac["red"] < 5e-4 and frac["green"] < 5e-4, frac
+
+
+def swatch_pixels(img: np.ndarray, rgb: tuple[float, float, float]) -> int:
+    """Pixels of exactly ``rgb`` (to 8 bits) in the bottom-left quarter, where the legend is."""
+    h, w = img.shape[:2]
+    quarter = img[h // 2:, : w // 2]
+    return int((np.abs(quarter - np.asarray(rgb)).max(axis=2) < 1.5 / 255).sum())
+
+
+def assert_shows_the_legend(img: np.ndarray) -> None:
+    from ega.viz.colors import EGA_COLORS, VERDICT_COLORS
+
+    for rgb in (EGA_COLORS[4], VERDICT_COLORS["no_path"]):  # in no object of the scene
+        q = np.round(np.asarray(rgb) * 255) / 255
+        assert swatch_pixels(img, q) >= 40, rgb  # a 10 px swatch, less its border
+
+
+def test_static_page_shows_the_legend(tmp_path: Path) -> None:
+    img = rgb_of(screenshot(RunViewer().save_html(tmp_path / "legend.html"),
+                            tmp_path / "legend.png"))
+    assert_shows_the_legend(img)
+    bare = rgb_of(screenshot(RunViewer().save_html(tmp_path / "bare.html", legend=False),
+                             tmp_path / "bare.png"))
+    from ega.viz.colors import EGA_COLORS
+
+    assert swatch_pixels(bare, np.round(np.asarray(EGA_COLORS[4]) * 255) / 255) == 0
 
 
 def test_live_server_shows_the_replayed_recording(viewer, tmp_path: Path) -> None:
@@ -76,3 +102,4 @@ def test_live_server_shows_the_replayed_recording(viewer, tmp_path: Path) -> Non
         assert viewer.recording.replay(server) == len(viewer.recording.packed_commands())
         png = screenshot(server.web_url, tmp_path / "live.png")
     assert_shows_the_scene(rgb_of(png))
+    assert_shows_the_legend(rgb_of(png))
