@@ -22,6 +22,8 @@ COLOURS = {"successful": "#2ca02c", "unstable": "#ffbf00", "unsuccessful": "#7f7
            "collision": "#d62728", "aborted": "#9467bd"}
 DPI = 110
 """Resolution of the PNGs [dots per inch]."""
+MIN_HEIGHT = 2.0
+"""Height of a plot with one row [inch]: title, bars, axis label and legend still fit."""
 STAGES = FUNNEL[1:]
 """The funnel chart's bars: every verdict a hypothesis can get (the hypotheses are their sum)."""
 
@@ -125,7 +127,8 @@ def _success(report: dict[str, Any], key: str, what: str) -> bytes:
     cols = report["columns"]
     names = list(dict.fromkeys(r[0] for c in cols for r in data[c]))  # one row per name
     at = {name: i for i, name in enumerate(names)}
-    fig, axes = plt.subplots(1, len(cols), figsize=(4.5 * len(cols), 1.2 + 0.3 * len(names)),
+    fig, axes = plt.subplots(1, len(cols),
+                             figsize=(4.5 * len(cols), max(MIN_HEIGHT, 1.2 + 0.3 * len(names))),
                              squeeze=False, sharex=True, sharey=True)
     for ax, col in zip(axes[0], cols, strict=True):
         rows = data[col]
@@ -154,7 +157,8 @@ def _stacked(report: dict[str, Any], key: str, what: str) -> bytes:
 
     cols = report["columns"]
     rows = max(1, max(len(report[key][c]) for c in cols))
-    fig, axes = plt.subplots(1, len(cols), figsize=(4.5 * len(cols), 0.9 + 0.32 * rows),
+    fig, axes = plt.subplots(1, len(cols),
+                             figsize=(4.5 * len(cols), max(MIN_HEIGHT, 1.2 + 0.32 * rows)),
                              squeeze=False, sharex=True)
     for ax, col in zip(axes[0], cols, strict=True):
         data = report[key][col]
