@@ -26,7 +26,9 @@ Sections:
 - **robot** — :class:`Kinematics` (Pinocchio model + TCP frame; IK), :class:`IKOptions`,
   :class:`IKResult`, :class:`SurfaceBox` and :data:`FLOOR` (fixed obstacles for the filters),
   :func:`parallel_gripper_grasps` (the EGAs of a parallel gripper), :func:`composite_inertial`
-  (mass properties for a generated model);
+  (mass properties for a generated model), :class:`FilteredKinematics` (self-collision without
+  the link pairs that touch by design), :class:`ParallelGripper` (a generic gripper's numbers
+  and links, to put on an arm-only URDF);
 - **model description** — a robot as a tree of :class:`Link`, :class:`Joint`, :class:`Geom`
   and :class:`Site` (numpy :func:`frame_poses`, :func:`as_rotation`) written as URDF
   (:func:`urdf_text`) and MJCF (:func:`mjcf_text`, :func:`mjcf_bodies`; the robot's classes
@@ -37,7 +39,8 @@ Sections:
 - **simulation** (imports MuJoCo) — :class:`SimulatedEmbodiment`, :class:`SimulationInterface`,
   :class:`HandInterface`, :class:`RobotAttachment`, :class:`RigConfig`, :class:`TableConfig`,
   :class:`CollisionThresholds`, :func:`region_of_box`, :func:`texture_mean`,
-  :func:`tool_inertia`;
+  :func:`tool_inertia`; :class:`UrdfArm` with :class:`ArmServos` (an arm URDF plus a
+  :class:`ParallelGripper` as a whole embodiment: what ``ega new embodiment`` generates);
 - **debug images** — :func:`draw_primitives`, :func:`draw_contours`, :func:`draw_matches`.
 """
 
@@ -76,9 +79,11 @@ if TYPE_CHECKING:  # the names for type checkers and IDEs (`X as X`: re-exported
     from ega.robot.description.tree import as_rotation as as_rotation
     from ega.robot.description.tree import frame_poses as frame_poses
     from ega.robot.description.urdf import urdf_text as urdf_text
+    from ega.robot.filtered_kinematics import FilteredKinematics as FilteredKinematics
     from ega.robot.ik import IKOptions as IKOptions
     from ega.robot.ik import IKResult as IKResult
     from ega.robot.kinematics import Kinematics as Kinematics
+    from ega.robot.parallel_gripper import ParallelGripper as ParallelGripper
     from ega.robot.rigid_body import composite_inertial as composite_inertial
     from ega.sim.builder import RobotAttachment as RobotAttachment
     from ega.sim.embodiment import HandInterface as HandInterface
@@ -89,6 +94,8 @@ if TYPE_CHECKING:  # the names for type checkers and IDEs (`X as X`: re-exported
     from ega.sim.rig import RigConfig as RigConfig
     from ega.sim.scene import TableConfig as TableConfig
     from ega.sim.textures import texture_mean as texture_mean
+    from ega.sim.urdf_arm import ArmServos as ArmServos
+    from ega.sim.urdf_arm import UrdfArm as UrdfArm
     from ega.specs import Capture as Capture
     from ega.specs import ConfigurableBackend as ConfigurableBackend
     from ega.specs import DebugViewsBackend as DebugViewsBackend
@@ -147,6 +154,8 @@ _EXPORTS: dict[str, str] = {
     "FLOOR": "ega.robot.collision",
     "parallel_gripper_grasps": "ega.grasping.virtual_fingers",
     "composite_inertial": "ega.robot.rigid_body",
+    "FilteredKinematics": "ega.robot.filtered_kinematics",
+    "ParallelGripper": "ega.robot.parallel_gripper",
     # model description
     "AttrValue": "ega.robot.description.output",
     "Geom": "ega.robot.description.tree",
@@ -174,6 +183,8 @@ _EXPORTS: dict[str, str] = {
     "texture_mean": "ega.sim.textures",
     "tool_inertia": "ega.sim.embodiment",
     "MjcfNames": "ega.robot.description.mjcf",
+    "UrdfArm": "ega.sim.urdf_arm",
+    "ArmServos": "ega.sim.urdf_arm",
     # debug images
     "draw_primitives": "ega.viz.images",
     "draw_contours": "ega.viz.images",

@@ -39,6 +39,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
                 "(objects import)."),
     "scene": ("ega.cli.scene_cmd", "Show or render a simulated scene (file or preset)."),
     "view": ("ega.cli.view_cmd", "Scene, primitives and hypotheses in meshcat (HTML or live)."),
+    "new": ("ega.cli.new_cmd", "Write a new plugin package: ega new embodiment NAME --urdf ARM."),
 }
 """Every subcommand: the module holds a click command of the same name (``-`` → ``_``)."""
 
