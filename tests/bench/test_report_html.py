@@ -189,3 +189,13 @@ def test_wrong_attempts_are_one_line(simulated, tmp_path, args, message):
 
 def test_parse_attempt():
     assert parse_attempt("3:12") == (3, 12)
+
+
+def test_attempt_none_writes_the_page_only(simulated, tmp_path):
+    out = tmp_path / "r.html"
+    result = CliRunner().invoke(cli, ["report", str(simulated), "--html", str(out), "--attempt",
+                                      "none"])
+    assert result.exit_code == 0, result.output
+    assert "snapshot:" not in result.stdout and f"page: {out} (" in result.stdout
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["r.html"]
+    assert "<iframe" not in out.read_text()
