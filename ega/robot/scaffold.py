@@ -140,7 +140,7 @@ def _write(stage: Path, name: str, dist: str, module: str, urdf: Path, chain: Ar
     derived.write_text(derive_urdf(urdf, chain, gripper.tree(), meshes, header))
     joints = tuple(j.name for j in chain.joints)
     locked = {j: 0.0 for j in gripper.finger_joints}
-    kin = FilteredKinematics(derived, arm_joints=joints, package_dirs=[stage], locked=locked)
+    kin = _kinematics(urdf, derived, joints, [stage], locked, ())
     if srdf is not None:
         disabled = tuple(srdf_disabled_pairs(srdf))
         source = f"the SRDF {Path(srdf).name}"
@@ -148,8 +148,7 @@ def _write(stage: Path, name: str, dist: str, module: str, urdf: Path, chain: Ar
         disabled = tuple(touching_pairs(kin, np.random.default_rng(0)))
         source = "found by ega new: in collision at the zero pose or within 3 cm in 100 " \
                  "random ones"
-    kin = FilteredKinematics(derived, arm_joints=joints, package_dirs=[stage], locked=locked,
-                             disabled_pairs=disabled)
+    kin = _kinematics(urdf, derived, joints, [stage], locked, disabled)
     below = [j.name for j in chain.joints[2:]]
     checked = [link for link in chain.links if link in _children(urdf, below)] + ["tcp"]
     home = choose_home(kin, WORKSPACE, checked)
@@ -169,6 +168,18 @@ def _write(stage: Path, name: str, dist: str, module: str, urdf: Path, chain: Ar
         text = files("ega.robot").joinpath("templates", f"{template}.tmpl").read_text()
         dest.write_text(Template(text).substitute(values))
     return chain, tuple(float(v) for v in home), disabled, source, tuple(warnings)
+
+
+def _kinematics(urdf: Path, derived: Path, joints: tuple[str, ...], package_dirs: list[Path],
+                locked: dict[str, float], disabled: tuple[tuple[str, str], ...]
+                ) -> FilteredKinematics:
+    try:
+        kin = FilteredKinematics(derived, arm_joints=joints, package_dirs=package_dirs,
+                                 locked=locked, disabled_pairs=disabled)
+        kin.collision_model  # noqa: B018 (load the meshes now: a bad one is the URDF's fault)
+    except ValueError as exc:
+        raise InputError(str(urdf), "model", f"Pinocchio cannot build the arm: {exc}") from None
+    return kin
 
 
 def _children(urdf: Path, joints: list[str]) -> set[str]:
