@@ -37,13 +37,15 @@ def report(files: tuple[str, ...], plots_dir: str | None, html_out: Path | None,
     if attempt_spec is not None and html_out is None:
         raise click.UsageError("--attempt needs --html")
     data = build_report(files)
-    if plots_dir:
-        from ega.report.plots import write_plots
+    pngs = None
+    if plots_dir or html_out is not None:
+        from ega.report.plots import render_plots, write_plots
 
-        written = write_plots(data, plots_dir)
-        data["plots"] = [str(p) for p in written]
-    if html_out is not None:
-        data["html"] = _write_html(data, html_out, attempt_spec)
+        pngs = render_plots(data)
+        if plots_dir:
+            data["plots"] = [str(p) for p in write_plots(data, plots_dir, pngs)]
+    if html_out is not None and pngs is not None:
+        data["html"] = _write_html(data, pngs, html_out, attempt_spec)
     if as_json:
         echo_json(data)
         return
@@ -57,11 +59,11 @@ def report(files: tuple[str, ...], plots_dir: str | None, html_out: Path | None,
         click.echo(f"page: {page['page']} ({page['bytes'] / 1e6:.1f} MB)")
 
 
-def _write_html(data: dict[str, Any], out: Path, attempt_spec: str | None) -> dict[str, Any]:
+def _write_html(data: dict[str, Any], pngs: dict[str, bytes], out: Path,
+                attempt_spec: str | None) -> dict[str, Any]:
     """The page and (unless ``none``) the snapshot beside it; what was written."""
     from ega.errors import EgaError
     from ega.report.html import render_page
-    from ega.report.plots import render_plots
     from ega.report.snapshot import check_attempt, default_attempt, parse_attempt
 
     pick = None if attempt_spec == "none" else (
@@ -76,7 +78,7 @@ def _write_html(data: dict[str, Any], out: Path, attempt_spec: str | None) -> di
         snapshot = (path.name, caption)
         info.update(snapshot=str(path), caption=caption,
                     snapshot_seconds=round(time.perf_counter() - t0, 1))
-    page = render_page(data, render_plots(data), snapshot)
+    page = render_page(data, pngs, snapshot)
     try:
         out.write_text(page, encoding="utf-8")
     except OSError as exc:

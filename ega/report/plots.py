@@ -63,12 +63,14 @@ def render_plots(report: dict[str, Any]) -> dict[str, bytes]:
     return out
 
 
-def write_plots(report: dict[str, Any], directory: str | Path) -> list[Path]:
-    """Write :func:`render_plots` into ``directory`` (created); returns the files."""
+def write_plots(report: dict[str, Any], directory: str | Path,
+                pngs: dict[str, bytes] | None = None) -> list[Path]:
+    """Write :func:`render_plots` (or ``pngs`` it gave already) into ``directory``
+    (created); returns the files."""
     out_dir = Path(directory)
     out_dir.mkdir(parents=True, exist_ok=True)
     written = []
-    for name, png in render_plots(report).items():
+    for name, png in (render_plots(report) if pngs is None else pngs).items():
         (out_dir / name).write_bytes(png)
         written.append(out_dir / name)
     return written
