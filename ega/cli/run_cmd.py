@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import sys
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import click
 
@@ -58,9 +58,11 @@ def _run_config_fields() -> list[str]:
                    "(colours only).")
 @click.option("--json", "as_json", is_flag=True, help="Print ega.run/1 JSON.")
 @click.option("--viz", is_flag=True, help="Show the run in meshcat (127.0.0.1).")
+@click.option("--viz-wait", is_flag=True,
+              help="With --viz (implied): keep the page after the run until Ctrl-C.")
 def run(embodiment: str, scene: str, attempts: int, seed: int, backend: str, ranker: str,
         memory: str, resume: bool, max_accepted: int, planning_world: str, look: str,
-        as_json: bool, viz: bool) -> None:
+        as_json: bool, viz: bool, viz_wait: bool) -> None:
     """Look, hypothesise, rank, filter, grasp, sense, remember — until the budget is spent.
 
     Every setting of the run is stored with it in the memory: `ega rerun MEMORY` runs it
@@ -78,7 +80,7 @@ def run(embodiment: str, scene: str, attempts: int, seed: int, backend: str, ran
                        **more)
     if not resume:
         say_if_appending(memory)
-    execute(config, resume=resume, as_json=as_json, viz=viz)
+    execute(config, resume=resume, as_json=as_json, viz=viz or viz_wait, viz_wait=viz_wait)
 
 
 def say_if_appending(memory: str) -> None:
@@ -94,9 +96,10 @@ def say_if_appending(memory: str) -> None:
 
 
 def execute(config: RunConfig, *, resume: bool = False, as_json: bool = False,
-            viz: bool = False) -> RunSummary:
+            viz: bool = False, viz_wait: bool = False) -> RunSummary:
     """Run ``config`` with the progress bar (and the live viewer), print its summary (or the
-    ``ega.run/1`` JSON); the summary is returned."""
+    ``ega.run/1`` JSON); the summary is returned. ``viz_wait``: then serve the viewer's page
+    until Ctrl-C."""
     from ega.behaviour.exploration import Exploration
 
     embodiment, scene, seed = config.embodiment, config.scene, config.seed
@@ -111,6 +114,7 @@ def execute(config: RunConfig, *, resume: bool = False, as_json: bool = False,
     data = summary.to_json()
     if as_json:
         echo_json(data)
+        _keep_viewer(viewer, viz_wait)
         return summary
     click.echo(f"\nrun {summary.run_id}: {embodiment} on {scene} (seed {seed}, backend "
                f"{backend}, ranker {ranker}) — {summary.stop_reason}")
@@ -134,4 +138,12 @@ def execute(config: RunConfig, *, resume: bool = False, as_json: bool = False,
         click.echo(f"from the images to the chosen grasp: median {sec['to_grasp_median']:.2f} s "
                    f"(captures that chose one)")
     click.echo(f"memory: {memory_path}")
+    _keep_viewer(viewer, viz_wait)
     return summary
+
+
+def _keep_viewer(viewer: Any, wait: bool) -> None:
+    """``--viz-wait``: serve the run's page until Ctrl-C (one line on stderr says so)."""
+    if viewer is not None and wait:
+        viewer.keep_open(f"meshcat viewer: {viewer.url} stays open after the run "
+                         "(Ctrl-C to stop)", lambda line: click.echo(line, err=True))

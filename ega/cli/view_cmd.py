@@ -58,16 +58,11 @@ def view(spec: str, embodiment: str | None, backend: str, html_out: Path | None,
 
     signal.signal(signal.SIGINT, signal.default_int_handler)
     url = viewer.serve(web_port=port)
-    try:  # from before the URL is shown: a Ctrl-C right after it still closes the viewer
-        click.echo(f"meshcat viewer: {url}  (Ctrl-C to stop)")
-        while viewer.server.alive():
-            time.sleep(0.5)
-        click.echo("ega: error: the meshcat server stopped", err=True)
-        raise SystemExit(1)
-    except KeyboardInterrupt:
+    if viewer.keep_open(f"meshcat viewer: {url}  (Ctrl-C to stop)", click.echo):
         click.echo("stopped")
-    finally:
-        viewer.close()
+        return
+    click.echo("ega: error: the meshcat server stopped", err=True)
+    raise SystemExit(1)
 
 
 view.help = (view.help or "").replace("%s", SPEC_HELP)

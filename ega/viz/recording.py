@@ -47,13 +47,14 @@ VIEWER_JS = Path(mg.__file__).parent / "viewer" / "dist" / "main.min.js"
 class _Node:
     """One node of the recorded tree (like ``meshcat.servers.tree.TreeNode``)."""
 
-    __slots__ = ("children", "object", "properties", "transform")
+    __slots__ = ("animation", "children", "object", "properties", "transform")
 
     def __init__(self) -> None:
         self.children: dict[str, _Node] = {}
         self.object: bytes | None = None
         self.properties: list[bytes] = []
         self.transform: bytes | None = None
+        self.animation: bytes | None = None  # the root's: meshcat keeps one animation
 
     def walk(self, prefix: str = "") -> Iterator[tuple[str, _Node]]:
         yield prefix or "/", self
@@ -141,6 +142,13 @@ class SceneRecording:
         node.properties.append(self._emit(mc.SetProperty(key, value, meshcat.path.Path(
             tuple(_split(path))))))
 
+    def set_animation(self, command: dict[str, Any]) -> None:
+        """A lowered meshcat ``set_animation`` command (:mod:`ega.viz.animation`); it replaces
+        the earlier one, as in meshcat's server."""
+        if command.get("type") != "set_animation":
+            raise EgaError(f"not a set_animation command: {command.get('type')!r}")
+        self.root.animation = self._emit(_Lowered(command))
+
     def delete(self, path: str) -> None:
         """Remove ``path`` and everything below it."""
         parts = _split(path)
@@ -174,7 +182,7 @@ class SceneRecording:
 
     def packed_commands(self) -> list[bytes]:
         """The scene as packed commands, in the order meshcat's ``get_scene`` emits them
-        (per node, parents first: object, properties, transform)."""
+        (per node, parents first: object, properties, transform), then the animation."""
         out: list[bytes] = []
         for _, node in self.root.walk():
             if node.object is not None:
@@ -182,6 +190,8 @@ class SceneRecording:
             out.extend(node.properties)
             if node.transform is not None:
                 out.append(node.transform)
+        if self.root.animation is not None:  # last: it binds to the objects drawn before it
+            out.append(self.root.animation)
         return out
 
     # --- output ----------------------------------------------------------------------------

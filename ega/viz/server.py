@@ -82,6 +82,21 @@ def make_bridge(web_port: int | None = None, zmq_port: int | None = None) -> Any
     from meshcat.servers.zmqserver import ZMQWebSocketBridge
 
     class LocalBridge(ZMQWebSocketBridge):  # type: ignore[misc]
+        def send_scene(self, websocket: Any) -> None:
+            """meshcat's, with the animations last: sent first (meshcat keeps them at the
+            root), they would bind to objects not drawn yet, on a page opened later."""
+            from meshcat.servers.tree import walk
+
+            animations = []
+            for node in walk(self.tree):
+                for data in (node.object, *node.properties, node.transform):
+                    if data is not None:
+                        websocket.write_message(data, binary=True)
+                if node.animation is not None:
+                    animations.append(node.animation)
+            for data in animations:
+                websocket.write_message(data, binary=True)
+
         def make_app(self) -> Any:
             from tornado.routing import PathMatches, Rule
             from tornado.web import _ApplicationRouter

@@ -7,7 +7,7 @@ each look and :meth:`RunViewer.attempt` after each executed grasp; everything go
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -52,6 +52,9 @@ class RunViewer:
         self._filtered: Any = None
         self._attempts = 0
         self._framed = False
+        self._q_capture: NDArray[np.float64] | None = None
+        self.animate = True
+        """Animate the robot through each attempt (:meth:`attempt_waypoints`)."""
 
     @classmethod
     def live(cls, embodiment: Any = None, web_port: int | None = None,
@@ -90,6 +93,7 @@ class RunViewer:
         scene.draw_world(self.recording, world)
         scene.draw_cameras(self.recording, world.rig.calibration)
         q = self.world_configuration(world)
+        self._q_capture = q
         if q is not None:
             self.robot(q)
         if primitives is not None:
@@ -124,6 +128,7 @@ class RunViewer:
         label = getattr(outcome, "label", outcome)
         label = str(getattr(label, "value", label))
         tcp = self._grasp_pose(grasp)
+        given = trajectory
         if trajectory is None and isinstance(grasp, (int, np.integer)) and self._filtered \
                 is not None and int(grasp) in getattr(self._filtered, "paths", {}):
             trajectory = self._filtered.paths[int(grasp)]
@@ -135,11 +140,48 @@ class RunViewer:
         scene.draw_attempt(self.recording, path, label, None if tcp is None else tcp[:3, 3],
                            index=self._attempts)
         self._attempts += 1
+        q = None
         if self._world is not None:  # objects and robot as the attempt left them
             scene.draw_objects(self.recording, self._world)
             q = self.world_configuration(self._world)
             if q is not None:
                 self.robot(q)
+        if self.animate and self.robot_visual is not None:
+            waypoints = self.attempt_waypoints(given, trajectory, tcp, q)
+            if waypoints is not None:
+                from ega.viz.animation import joint_frames, robot_animation
+
+                self.recording.set_animation(robot_animation(
+                    self.robot_visual, joint_frames(waypoints)))
+
+    def attempt_waypoints(self, given: ArrayLike | None, planned: ArrayLike | None,
+                          tcp: NDArray[np.float64] | None,
+                          end: NDArray[np.float64] | None) -> NDArray[np.float64] | None:
+        """(K, n) arm waypoints [rad] the attempt's animation moves through: a ``given``
+        (K, n) joint path as it is; else from the configuration at the capture, along the
+        ``planned`` path to the approach pose, IK to the grasp ``tcp`` and to the lift above
+        it (``ExecutionConfig.lift_height``), then to ``end`` (the arm after the attempt).
+        None when there is nothing to move through."""
+        n = len(getattr(self.embodiment, "arm_joints", ()))
+        if given is not None:
+            g = np.asarray(given, float)
+            return g if g.ndim == 2 and g.shape[1] == n and len(g) >= 2 else None
+        from ega.execution.executor import ExecutionConfig
+
+        points = [] if self._q_capture is None else [self._q_capture]
+        if planned is not None:
+            points += list(np.asarray(planned, float).reshape(-1, n))
+        kin = getattr(self.embodiment, "kinematics", None)
+        if tcp is not None and kin is not None and points:
+            lift = tcp.copy()
+            lift[2, 3] += ExecutionConfig().lift_height
+            for target in (tcp, lift):
+                res = kin.ik(target, seed=points[-1], max_attempts=1)
+                if res.success:
+                    points.append(np.asarray(res.q, float))
+        if end is not None:
+            points.append(end)
+        return np.array(points) if len(points) >= 2 else None
 
     # --- pieces ----------------------------------------------------------------------------
 
@@ -219,6 +261,32 @@ class RunViewer:
     def save_html(self, path: str | Path, legend: bool = True) -> Path:
         """Write :meth:`static_html` to ``path``."""
         return self.recording.save_html(path, overlay=legend_html() if legend else "")
+
+    def keep_open(self, message: str, echo: Callable[[str], Any] = print,
+                  poll: float = 0.5) -> bool:
+        """Keep the live page served until Ctrl-C: ``echo(message)``, sleep, then
+        :meth:`close`. True after Ctrl-C, False when the server stopped by itself.
+
+        Ctrl-C works even when this process started with SIGINT ignored (a background job
+        of a non-interactive shell inherits SIG_IGN, and Python then installs no handler).
+        """
+        import signal
+        import threading
+        import time
+
+        if self.server is None:
+            raise EgaError("this viewer has no live server: nothing to keep open")
+        if threading.current_thread() is threading.main_thread():
+            signal.signal(signal.SIGINT, signal.default_int_handler)
+        try:
+            echo(message)
+            while self.server.alive():
+                time.sleep(poll)
+            return False
+        except KeyboardInterrupt:
+            return True
+        finally:
+            self.close()
 
     def close(self) -> None:
         """Stop the live server, if any (the recording stays)."""

@@ -103,3 +103,30 @@ def test_live_server_shows_the_replayed_recording(viewer, tmp_path: Path) -> Non
         png = screenshot(server.web_url, tmp_path / "live.png")
     assert_shows_the_scene(rgb_of(png))
     assert_shows_the_legend(rgb_of(png))
+
+
+def test_the_attempt_animation_plays_and_holds_its_last_frame(tmp_path: Path) -> None:
+    from ega.viz import scene
+
+    robot = get_plugin_manager().embodiments.get("rx60_parallel").factory()
+    q0 = np.asarray(robot.home, float)
+    q1 = q0 + np.array([0.9, 0.3, -0.3, 0.0, 0.4, 0.0])[: len(q0)]
+
+    def page(name: str, drawn: np.ndarray, animate_to: np.ndarray | None) -> np.ndarray:
+        v = RunViewer(robot)
+        v.robot(drawn)
+        scene.default_view(v.recording, np.array([[0.0, -0.3, 0.0], [0.5, 0.3, 0.8]]))
+        if animate_to is not None:
+            v.attempt(None, "successful", trajectory=np.array([drawn, animate_to]))
+        html = v.save_html(tmp_path / f"{name}.html", legend=False)
+        return rgb_of(screenshot(html, tmp_path / f"{name}.png", budget_ms=6000))
+
+    animated, at_end, at_start = page("a", q0, q1), page("b", q1, None), page("c", q0, None)
+
+    def differ(x: np.ndarray, y: np.ndarray) -> float:
+        return float((np.abs(x - y).max(axis=2) > 0.1).mean())
+
+    assert differ(at_end, at_start) > 0.003  # the two poses look different
+    assert differ(animated, at_start) > 0.003  # the animation moved the robot
+    # ... to q1, and it stayed there
+    assert differ(animated, at_end) < 0.1 * differ(at_end, at_start)

@@ -193,3 +193,37 @@ def test_exception_exit_stops_the_server() -> None:
                           timeout=60)
     assert proc.returncode == 1 and "boom" in proc.stderr
     assert gone(int(proc.stdout.split()[0]), within=3.0)
+
+
+def test_ega_run_viz_wait_keeps_the_page_until_ctrl_c(tmp_path: Path) -> None:
+    import urllib.request
+
+    proc = subprocess.Popen([sys.executable, "-m", "ega.cli", "run", "--embodiment",
+                             "rx60_parallel", "--scene", "single:box_medium", "--attempts", "1",
+                             "--backend", "oracle", "--memory", str(tmp_path / "m.db"),
+                             "--viz-wait"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True, cwd=tmp_path, preexec_fn=_as_a_background_job)
+    assert proc.stderr is not None
+    waiting = ""
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline:
+        line = proc.stderr.readline()
+        if not line:
+            break
+        if "stays open after the run" in line:
+            waiting = line
+            break
+    assert waiting.startswith("meshcat viewer: http://127.0.0.1:"), (waiting, proc.poll())
+    assert waiting.strip().endswith("(Ctrl-C to stop)")
+    url = waiting.split()[2]
+    time.sleep(1.0)
+    assert proc.poll() is None, "ega run exited although --viz-wait"
+    servers = children_running(proc.pid)
+    assert len(servers) == 1
+    with urllib.request.urlopen(url, timeout=10) as reply:
+        assert b"ega-legend" in reply.read()  # the page is still served, after the run
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=30)
+    assert proc.returncode == 0, err[-2000:]
+    assert "memory: " in out  # the run's summary came before the wait
+    assert gone(servers[0])
