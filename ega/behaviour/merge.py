@@ -20,7 +20,8 @@ from __future__ import annotations
 import json
 import os
 import sqlite3
-import tempfile
+import stat
+import uuid
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -88,11 +89,11 @@ def merge_memories(out: str | Path, inputs: Sequence[str | Path]) -> MergeResult
     out.parent.mkdir(parents=True, exist_ok=True)
     lock = _lock(out)
     try:
-        fd, tmp_name = tempfile.mkstemp(dir=out.parent, prefix=f".{out.name}.",
-                                        suffix=".merging")
-        os.close(fd)
-        tmp = Path(tmp_name)
+        tmp = out.parent / f".{out.name}.{uuid.uuid4().hex[:12]}.merging"
+        os.close(os.open(tmp, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o666))  # umask applies
         try:
+            if out.exists():  # the merged file keeps OUT's permissions
+                os.chmod(tmp, stat.S_IMODE(out.stat().st_mode))
             result = _merge_into(tmp, out, paths)
             os.replace(tmp, out)
         except BaseException:

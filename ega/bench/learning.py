@@ -14,8 +14,9 @@
    K = 1000·s + 500 + r (never used for training), ranked by ``verticality`` and by
    ``learned:<model>`` (and ``learned:<model>,ucb=B`` with ``ucb``), each on the same scenes.
 
-Every round runs in a fresh process (:func:`ega.bench.runner.run_rounds`) with no stop rule but
-the budget (``max_failures`` = 0), so a bench is deterministic for a seed and any ``workers``.
+Every round runs in a fresh process (:func:`ega.bench.runner.run_rounds`, on either executor)
+with no stop rule but the budget (``max_failures`` = 0), so a bench is deterministic for a seed,
+any ``workers`` and either executor.
 The held-out verticality rounds run together with the training rounds (they do not depend on
 the model); the learned rounds after training.
 """
@@ -28,11 +29,14 @@ import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, ClassVar
 
 from ega.bench.protocols import Round, round_seed
 from ega.bench.runner import metrics, run_rounds
 from ega.errors import EgaError
+
+if TYPE_CHECKING:
+    from ega.bench.executors import Executor
 
 PROTOCOL = "learning"
 TRAINING_KINDS = ("packed", "pile", "clutter:5")
@@ -63,6 +67,7 @@ class LearningRound(Round):
 
     ranker_value: str = "verticality"
     phase: str = "train"
+    KIND: ClassVar[str] = "learning"
 
     @property
     def grasp_source(self) -> str:
@@ -172,10 +177,14 @@ Progress = Callable[[dict[str, Any], int, int], None]
 def run_learning(*, embodiment: str, rounds: int | None = None, attempts: int | None = None,
                  seed: int = 0, workers: int = 1, backend: str = "oracle",
                  out: str | Path = "ega-bench", ucb: float | None = None,
-                 held_out: int | None = None, progress: Progress | None = None
-                 ) -> dict[str, Any]:
-    """Run the protocol; the ``ega.bench/1`` document with a ``learning`` section (also written
-    to ``<out>/learning/bench.json``). ``held_out`` defaults to max(1, rounds // 2)."""
+                 held_out: int | None = None, progress: Progress | None = None,
+                 executor: Executor | None = None) -> dict[str, Any]:
+    """Run the protocol on ``executor`` (default: the local one with ``workers`` processes);
+    the ``ega.bench/1`` document with a ``learning`` section (also written to
+    ``<out>/learning/bench.json``). ``held_out`` defaults to max(1, rounds // 2)."""
+    from ega.bench.executors import LocalExecutor
+
+    executor = executor or LocalExecutor(workers)
     rounds = DEFAULT_ROUNDS if rounds is None else rounds
     attempts = DEFAULT_ATTEMPTS if attempts is None else attempts
     held_out = max(1, rounds // 2) if held_out is None else held_out
@@ -196,7 +205,7 @@ def run_learning(*, embodiment: str, rounds: int | None = None, attempts: int | 
     train_jobs = plan_training(rounds=rounds, **common)
     base = plan_held_out("verticality", "verticality", first_index=rounds, rounds=held_out,
                          **common)
-    first = run_rounds([*train_jobs, *base], workers, progress)
+    first = run_rounds([*train_jobs, *base], progress=progress, executor=executor)
     trained = learn([j.memory for j in train_jobs], model, seed)
     learned: list[LearningRound] = []
     if trained["model"] is not None:
@@ -206,14 +215,14 @@ def run_learning(*, embodiment: str, rounds: int | None = None, attempts: int | 
         for k, (variant, value) in enumerate(rankers.items()):
             learned += plan_held_out(variant, value, first_index=rounds + (k + 1) * held_out,
                                      rounds=held_out, **common)
-    second = run_rounds(learned, workers, progress) if learned else []
+    second = run_rounds(learned, progress=progress, executor=executor) if learned else []
     summaries = sorted([*first, *second], key=lambda s: s["round"])
     jobs: list[LearningRound] = [*train_jobs, *base, *learned]
-    return _document(jobs, summaries, trained, workers, time.perf_counter() - t0, ucb, out)
+    return _document(jobs, summaries, trained, executor, time.perf_counter() - t0, ucb, out)
 
 
 def _document(jobs: list[LearningRound], summaries: list[dict[str, Any]],
-              trained: dict[str, Any], workers: int, wall: float, ucb: float | None,
+              trained: dict[str, Any], executor: Executor, wall: float, ucb: float | None,
               out: Path) -> dict[str, Any]:
     by_variant: dict[str, list[dict[str, Any]]] = {}
     for job, summary in zip(jobs, summaries, strict=True):
@@ -239,7 +248,8 @@ def _document(jobs: list[LearningRound], summaries: list[dict[str, Any]],
     }
     first = jobs[0]
     doc = {"format": "ega.bench/1", "protocol": PROTOCOL, "embodiment": first.embodiment,
-           "backend": first.backend, "workers": workers, "wall": wall, "variants": held,
+           "backend": first.backend, "executor": executor.name, "workers": executor.workers,
+           "wall": wall, "variants": held,
            "learning": section, "rounds": summaries}
     path = out / PROTOCOL / "bench.json"
     path.parent.mkdir(parents=True, exist_ok=True)

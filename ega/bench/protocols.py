@@ -19,8 +19,10 @@ meets the same scenes.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any, ClassVar
 
 from ega.errors import EgaError, UnknownNameError
 
@@ -76,6 +78,12 @@ class Round:
     memory: str
     free_gripper: bool = False
     look: str = "textured"
+    KIND: ClassVar[str] = "round"
+    """The round's type in :meth:`to_spec` (:func:`round_from_spec` maps it back)."""
+
+    def to_spec(self) -> dict[str, Any]:
+        """The round as plain JSON data: what an executor ships to the process that runs it."""
+        return {"kind": self.KIND, **dataclasses.asdict(self)}
 
     @property
     def grasp_source(self) -> str:
@@ -91,6 +99,18 @@ class Round:
     def planning_world(self) -> str:
         """The variant's planning world (:data:`ega.behaviour.exploration.PLANNING_WORLDS`)."""
         return VARIANTS[self.variant][2]
+
+
+def round_from_spec(spec: dict[str, Any]) -> Round:
+    """The round of a :meth:`Round.to_spec` document."""
+    from ega.bench.learning import LearningRound
+
+    kinds: dict[str, type[Round]] = {c.KIND: c for c in (Round, LearningRound)}
+    fields = dict(spec)
+    kind = fields.pop("kind", None)
+    if kind not in kinds:
+        raise EgaError(f"round spec: kind: {kind!r} is not one of {', '.join(kinds)}")
+    return kinds[kind](**fields)
 
 
 def round_seed(seed: int, number: int) -> int:

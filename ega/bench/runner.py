@@ -1,23 +1,25 @@
-"""Run a bench: every round in a fresh ``spawn`` process, W at a time, and merge the summaries.
+"""Run a bench: every round in a fresh process on an executor (:mod:`ega.bench.executors`:
+``local``, W ``spawn`` processes at a time, or ``ray``), and merge the summaries.
 
-Each round runs in its own process even when ``workers`` is 1 (a pool with
-``maxtasksperchild=1``): it shares nothing with another round (the sampled reach, the filter
-caches, the simulator; OMPL is seeded before every plan anyway). A round depends on nothing but its
-:class:`~ega.bench.protocols.Round`, so a bench gives the same attempts with any number of
-workers (only the timings differ).
+Each round runs in its own process even when ``workers`` is 1: it shares nothing with another
+round (the sampled reach, the filter caches, the simulator; OMPL is seeded before every plan
+anyway). A round depends on nothing but its :class:`~ega.bench.protocols.Round`, so a bench gives
+the same attempts with any number of workers and on either executor (only the timings differ).
 """
 
 from __future__ import annotations
 
 import json
-import multiprocessing
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from ega.bench.protocols import Round
 from ega.outcome import LABELS
+
+if TYPE_CHECKING:
+    from ega.bench.executors import Executor
 
 
 def run_round(job: Round) -> dict[str, Any]:
@@ -40,34 +42,33 @@ def run_round(job: Round) -> dict[str, Any]:
     return summary
 
 
-def _failed(job: Round, exc: BaseException) -> dict[str, Any]:
+def failed_summary(job: Round, error: str) -> dict[str, Any]:
+    """The summary of a round that did not run: no attempts, ``error`` (one line) says why."""
     return {"round": job.index, "number": job.number, "variant": job.variant,
             "protocol": job.protocol, "scene": job.scene, "seed": job.seed,
-            "memory": job.memory, "error": f"{type(exc).__name__}: {exc}".splitlines()[0],
+            "memory": job.memory, "error": error.splitlines()[0] if error else "failed",
             "attempts": 0, "outcomes": {k: 0 for k in LABELS}, "objects": 0, "removed": 0,
             "truth": {"lifted": 0}, "seconds": {"total": 0.0}}
 
 
-def _guarded(job: Round) -> dict[str, Any]:
+def run_round_guarded(job: Round) -> dict[str, Any]:
+    """:func:`run_round`, with an exception turned into a failed-round summary (one broken
+    round must not lose the others)."""
     try:
         return run_round(job)
-    except Exception as exc:  # one broken round must not lose the others
-        return _failed(job, exc)
+    except Exception as exc:
+        return failed_summary(job, f"{type(exc).__name__}: {exc}")
 
 
 def run_rounds(jobs: Sequence[Round], workers: int = 1,
-               progress: Callable[[dict[str, Any], int, int], None] | None = None
-               ) -> list[dict[str, Any]]:
-    """Run ``jobs`` in fresh processes, ``workers`` at a time; summaries in job order.
-    ``progress(summary, done, total)`` is called as each round finishes."""
-    ctx = multiprocessing.get_context("spawn")
-    results: list[dict[str, Any]] = []
-    with ctx.Pool(processes=max(1, min(workers, len(jobs))), maxtasksperchild=1) as pool:
-        for done, summary in enumerate(pool.imap_unordered(_guarded, jobs, chunksize=1), 1):
-            results.append(summary)
-            if progress is not None:
-                progress(summary, done, len(jobs))
-    return sorted(results, key=lambda s: s["round"])
+               progress: Callable[[dict[str, Any], int, int], None] | None = None,
+               executor: Executor | None = None) -> list[dict[str, Any]]:
+    """Run ``jobs``, each in a fresh process, on ``executor`` (default: the local one with
+    ``workers`` processes); summaries in job order. ``progress(summary, done, total)`` is
+    called as each round finishes."""
+    from ega.bench.executors import LocalExecutor
+
+    return (executor or LocalExecutor(workers)).run(jobs, progress)
 
 
 def wilson(successes: int, trials: int, z: float = 1.959964) -> tuple[float, float]:
@@ -176,11 +177,15 @@ def claim_directory(directory: Path, on_existing: str = "refuse") -> None:
 
 def run_bench(jobs: Sequence[Round], *, workers: int = 1, out: str | Path = "ega-bench",
               progress: Callable[[dict[str, Any], int, int], None] | None = None,
-              on_existing: str = "refuse") -> dict[str, Any]:
-    """Run the rounds and merge them into the ``ega.bench/1`` document (also written to
+              on_existing: str = "refuse", executor: Executor | None = None) -> dict[str, Any]:
+    """Run the rounds on ``executor`` (default: the local one with ``workers`` processes) and
+    merge them into the ``ega.bench/1`` document (also written to
     ``<out>/<protocol>/bench.json``). A protocol directory that already holds a bench is
     refused, resumed (its finished rounds of this plan kept, ``resumed`` counts them) or
     replaced, as ``on_existing`` says (:data:`ON_EXISTING`)."""
+    from ega.bench.executors import LocalExecutor
+
+    executor = executor or LocalExecutor(workers)
     if not jobs:
         from ega.errors import EgaError
 
@@ -189,7 +194,7 @@ def run_bench(jobs: Sequence[Round], *, workers: int = 1, out: str | Path = "ega
     claim_directory(directory, on_existing)
     kept = finished_rounds(directory, jobs) if on_existing == "resume" else {}
     t0 = time.perf_counter()
-    fresh = run_rounds([j for j in jobs if j.index not in kept], workers, progress) \
+    fresh = executor.run([j for j in jobs if j.index not in kept], progress) \
         if len(kept) < len(jobs) else []
     rounds = sorted([*kept.values(), *fresh], key=lambda s: s["round"])
     wall = time.perf_counter() - t0
@@ -198,7 +203,7 @@ def run_bench(jobs: Sequence[Round], *, workers: int = 1, out: str | Path = "ega
     doc = {
         "format": "ega.bench/1", "protocol": first.protocol, "embodiment": first.embodiment,
         "backend": first.backend, "free_gripper": first.free_gripper, "look": first.look,
-        "workers": workers,
+        "executor": executor.name, "workers": executor.workers,
         "wall": wall, "resumed": len(kept),
         "variants": {v: metrics([r for r in rounds if r["variant"] == v]) for v in variants},
         "rounds": rounds,

@@ -55,6 +55,14 @@ def _progress(summary: dict[str, Any], done: int, total: int) -> None:
                    "(colours only).")
 @click.option("--ucb", type=click.FloatRange(min=0.0), default=None,
               help="learning: also run learned:MODEL,ucb=B on the held-out scenes.")
+@click.option("--executor", "executor_name", type=click.Choice(["local", "ray"]),
+              default="local", show_default=True,
+              help="local: fresh processes here; ray: one Ray task per round (the ray extra: "
+                   "pip install -e \".[ray]\"), on a local Ray instance of --workers CPUs or "
+                   "the cluster at --address.")
+@click.option("--address", default=None,
+              help="--executor ray: the Ray cluster's head (HOST:PORT, or auto); default: "
+                   "start a local instance.")
 @click.option("--resume", is_flag=True,
               help="Into a directory that holds an earlier bench: keep its finished rounds "
                    "of the same plan, run the rest.")
@@ -63,8 +71,9 @@ def _progress(summary: dict[str, Any], done: int, total: int) -> None:
 @click.option("--json", "as_json", is_flag=True, help="Print the ega.bench/1 JSON.")
 def bench(protocol: str, embodiment: str, rounds: int | None, attempts: int | None, seed: int,
           workers: int, backend: str, variant: str, compare: bool, objects: str | None,
-          out_dir: str, free_gripper: bool, look: str, ucb: float | None, resume: bool,
-          force: bool, as_json: bool) -> None:
+          out_dir: str, free_gripper: bool, look: str, ucb: float | None,
+          executor_name: str, address: str | None, resume: bool, force: bool,
+          as_json: bool) -> None:
     """Run PROTOCOL (single, complex, pile, packed): every round in a fresh process into its
     own memory under --out; print grasp success rate (GSR), declutter rate (DR) and outcomes
     per variant. `ega report OUT/PROTOCOL` gives the paper's tables of the same rounds.
@@ -72,12 +81,16 @@ def bench(protocol: str, embodiment: str, rounds: int | None, attempts: int | No
     `learning` (paper §7): gather a memory on training scenes, learn the RBF ranker, compare
     verticality and learned on held-out scenes (docs/bench.md)."""
     from ega.bench import VARIANTS, plan_rounds, run_bench
+    from ega.bench.executors import make_executor
     from ega.cli.base import warn_broken_plugins
     from ega.plugins.manager import get_plugin_manager
 
     if resume and force:
         raise click.UsageError("--resume and --force exclude each other")
     on_existing = "resume" if resume else "force" if force else "refuse"
+    if address and executor_name != "ray":
+        raise click.UsageError("--address applies to --executor ray only")
+    executor = make_executor(executor_name, workers, address)  # no ray: one line, naming the extra
     warn_broken_plugins()
     get_plugin_manager().embodiments.get(embodiment)  # an unknown name fails before spawning
     get_plugin_manager().vision_backends.get(backend)
@@ -101,10 +114,11 @@ def bench(protocol: str, embodiment: str, rounds: int | None, attempts: int | No
     jobs = plan_rounds(protocol, embodiment=embodiment, rounds=rounds, seed=seed,
                        attempts=attempts, variants=variants, backend=backend, out=out_dir,
                        objects=names, free_gripper=free_gripper, look=look)
-    click.echo(f"bench {protocol}: {len(jobs)} rounds, {workers} worker(s), into "
+    click.echo(f"bench {protocol}: {len(jobs)} rounds, {_where(executor)}, into "
                f"{out_dir}/{protocol}/", err=True)
-    doc = run_bench(jobs, workers=workers, out=out_dir, progress=_progress,
-                    on_existing=on_existing)
+    with executor:
+        doc = run_bench(jobs, out=out_dir, progress=_progress, on_existing=on_existing,
+                        executor=executor)
     _write_back(out_dir, protocol)
     if doc["resumed"]:
         click.echo(f"resumed: {doc['resumed']} of {len(jobs)} rounds kept from the earlier "
@@ -124,6 +138,20 @@ def _write_back(out_dir: str, protocol: str) -> None:
     click.echo(f"options: {path}", err=True)
 
 
+def _where(executor: Any) -> str:
+    """How the rounds run, for the first line."""
+    if executor.name == "local":
+        return f"{executor.workers} worker(s)"
+    if executor.address:
+        return f"on the Ray cluster at {executor.address}"
+    return f"{executor.workers} worker(s) on a local Ray instance"
+
+
+def _ran_with(doc: dict[str, Any]) -> str:
+    executor = doc.get("executor", "local")
+    return f"{doc['workers']} worker(s)" + ("" if executor == "local" else f" ({executor})")
+
+
 def _pct_ci(value: float, ci: tuple[float, float]) -> str:
     return f"{100 * value:.0f}% [{100 * ci[0]:.0f}-{100 * ci[1]:.0f}]"
 
@@ -138,7 +166,7 @@ def table(doc: dict[str, Any]) -> str:
             + "".join(f"{o:>13}" for o in LABELS) + f"{'att/min':>9}")
     robot = doc["embodiment"] + (" (free gripper)" if doc.get("free_gripper") else "")
     lines = [f"{doc['protocol']} on {robot} (backend {doc['backend']}); wall "
-             f"{doc['wall']:.0f} s with {doc['workers']} worker(s)", head, "-" * len(head)]
+             f"{doc['wall']:.0f} s with {_ran_with(doc)}", head, "-" * len(head)]
     for name, m in doc["variants"].items():
         lines.append(f"{name:<16}{m['rounds']:>7}{m['attempts']:>9}"
                      f"{_pct_ci(m['gsr'], m['gsr_ci']):>16}"
@@ -162,7 +190,7 @@ def table(doc: dict[str, Any]) -> str:
 
 
 def _learning(embodiment: str, rounds: int | None, attempts: int | None, seed: int,
-              workers: int, backend: str, out_dir: str, ucb: float | None, as_json: bool,
+              executor: Any, backend: str, out_dir: str, ucb: float | None, as_json: bool,
               variant_options: bool) -> None:
     """``ega bench learning``: run :func:`ega.bench.learning.run_learning`, print its table."""
     from ega.bench.learning import run_learning
@@ -171,11 +199,11 @@ def _learning(embodiment: str, rounds: int | None, attempts: int | None, seed: i
         raise click.UsageError("--variant, --compare, --objects and --free-gripper do not "
                                "apply to the learning protocol (it compares verticality and "
                                "learned with the arm)")
-    click.echo(f"bench learning: training, then held-out rounds, {workers} worker(s), into "
+    click.echo(f"bench learning: training, then held-out rounds, {_where(executor)}, into "
                f"{out_dir}/learning/", err=True)
     doc = run_learning(embodiment=embodiment, rounds=rounds, attempts=attempts, seed=seed,
-                       workers=workers, backend=backend, out=out_dir, ucb=ucb,
-                       progress=_progress)
+                       backend=backend, out=out_dir, ucb=ucb, progress=_progress,
+                       executor=executor)
     if as_json:
         echo_json(doc)
         return
@@ -193,7 +221,7 @@ def learning_table(doc: dict[str, Any]) -> str:
     seeds = [s for _, s in t["scenes"]]
     held_seeds = [s for _, s in sec["held_out"]["scenes"]]
     lines = [f"learning on {doc['embodiment']} (backend {doc['backend']}); wall "
-             f"{doc['wall']:.0f} s with {doc['workers']} worker(s)",
+             f"{doc['wall']:.0f} s with {_ran_with(doc)}",
              f"training: {t['rounds']} rounds (verticality {t['rankers']['verticality']}, "
              f"random {t['rankers']['random']}), seeds {seeds[0]}..{seeds[-1]}: {t['attempts']} "
              f"attempts, {t['evaluated']} evaluated, {t['trainable']} trainable "

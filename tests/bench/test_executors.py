@@ -1,0 +1,260 @@
+"""Executors: ``--executor ray`` gives the rounds ``--executor local`` gives, on a local Ray
+instance and on a real two-node cluster that loses its worker node mid-way; Ray stays optional."""
+
+from __future__ import annotations
+
+import json
+import os
+import secrets
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from ega.bench import plan_rounds, run_bench
+from ega.bench.executors import LocalExecutor, RayExecutor, land, make_executor
+from ega.bench.learning import plan_held_out
+from ega.bench.protocols import round_from_spec
+from ega.cli import cli
+from ega.errors import EgaError
+from tests.bench.test_bench import stored
+
+PLAN = dict(objects=["box_small"], rounds=3, attempts=1)
+"""The fixed small plan: three poses of one object, one attempt each (oracle backend)."""
+ray = pytest.importorskip("ray", reason="the ray extra is not installed")
+
+
+def per_round(doc: dict) -> list[dict]:
+    """Each round's results without its timings and where its memory was written."""
+    return [{k: v for k, v in r.items() if k not in ("seconds", "memory")}
+            for r in doc["rounds"]]
+
+
+def jobs(out: Path, **plan):
+    return plan_rounds("single", embodiment="rx60_parallel", out=out, **{**PLAN, **plan})
+
+
+@pytest.fixture(scope="module")
+def local(tmp_path_factory):
+    out = tmp_path_factory.mktemp("local")
+    return out, run_bench(jobs(out), out=out, executor=LocalExecutor(1))
+
+
+def test_the_round_spec_is_plain_data_and_round_trips(tmp_path):
+    for job in [*jobs(tmp_path), *plan_held_out("learned", f"learned:{tmp_path}/m.npz,ucb=0.3",
+                                                first_index=4, rounds=2, attempts=3, seed=1,
+                                                embodiment="e", backend="oracle",
+                                                out=tmp_path)]:
+        spec = json.loads(json.dumps(job.to_spec()))
+        back = round_from_spec(spec)
+        assert back == job and type(back) is type(job) and back.ranker == job.ranker
+    with pytest.raises(EgaError, match="kind: 'nope'"):
+        round_from_spec({**jobs(tmp_path)[0].to_spec(), "kind": "nope"})
+
+
+def test_ray_on_a_local_instance_gives_the_local_rounds(local, tmp_path):
+    out, expected = local
+    with RayExecutor(workers=2) as executor:
+        doc = run_bench(jobs(tmp_path), out=tmp_path, executor=executor)
+    assert doc["executor"] == "ray" and expected["executor"] == "local"
+    assert [r["round"] for r in doc["rounds"]] == [0, 1, 2]
+    assert per_round(doc) == per_round(expected)
+    assert all(r["attempts"] == 1 and "error" not in r for r in doc["rounds"])
+    assert stored(tmp_path) == stored(out)  # labels, EGA types, TCPs, truth, captures
+    for job, r in zip(jobs(tmp_path), doc["rounds"], strict=True):
+        assert r["memory"] == job.memory and Path(job.memory).is_file()
+    assert not list(tmp_path.rglob("*.received*"))
+
+
+def test_without_the_extra_the_error_is_one_line_naming_it(monkeypatch, tmp_path):
+    monkeypatch.setitem(sys.modules, "ray", None)  # import ray -> ImportError
+    res = CliRunner().invoke(cli, ["bench", "single", "--embodiment", "rx60_parallel",
+                                   "--objects", "box_small", "--rounds", "1", "--attempts", "1",
+                                   "--out", str(tmp_path), "--executor", "ray"])
+    assert res.exit_code == 2
+    assert res.output.strip().splitlines() == [
+        'ega: error: --executor ray needs Ray, an optional extra of ega: pip install -e ".[ray]"']
+    assert not (tmp_path / "single").exists()
+    with pytest.raises(EgaError, match="ray extra|optional extra"):
+        make_executor("ray")
+
+
+def test_address_applies_to_ray_only(tmp_path):
+    res = CliRunner().invoke(cli, ["bench", "single", "--embodiment", "rx60_parallel",
+                                   "--out", str(tmp_path), "--address", "127.0.0.1:1"])
+    assert res.exit_code == 2 and "--address applies to --executor ray only" in res.output
+
+
+def test_a_landed_memory_replaces_the_old_file_whole(local, tmp_path):
+    out, _ = local
+    job = jobs(tmp_path)[0]
+    Path(job.memory).parent.mkdir(parents=True)
+    Path(job.memory).write_bytes(b"an earlier, broken file")
+    source = Path(jobs(out)[0].memory)
+    summary = land(job, {"summary": {"round": 0, "memory": "/scratch/x.db"},
+                         "memory": source.read_bytes()})
+    assert summary["memory"] == job.memory
+    assert stored(tmp_path) == [s for s in stored(out) if s[0] == source.name]
+    land(job, {"summary": {"round": 0}, "memory": None})  # a round that shipped nothing
+    assert not Path(job.memory).exists()
+
+
+# --- a real cluster: a head without CPUs, one worker node, the worker killed mid-way ---------
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def _ray_env() -> dict[str, str]:
+    env = {**os.environ, "RAY_AUTH_MODE": "token", "RAY_AUTH_TOKEN": secrets.token_hex(32),
+           # find a lost node in about 2 s instead of 15-30 s
+           "RAY_health_check_period_ms": "500", "RAY_health_check_timeout_ms": "1000",
+           "RAY_health_check_failure_threshold": "3", "RAY_USAGE_STATS_ENABLED": "0"}
+    return env
+
+
+def _worker_node(address: str, env: dict[str, str], log: Path) -> subprocess.Popen:
+    """A worker node of one CPU in its own process group (its raylet, workers and rounds)."""
+    return subprocess.Popen([shutil.which("ray") or "ray", "start", "--address", address,
+                             "--node-ip-address", "127.0.0.1", "--num-cpus", "1", "--block",
+                             "--disable-usage-stats"], env=env, start_new_session=True,
+                            stdout=log.open("w"), stderr=subprocess.STDOUT)
+
+
+def _descendants(root: int) -> dict[int, str]:
+    """Every live process below ``root`` (pid -> command line)."""
+    ps = subprocess.run(["ps", "-eo", "pid=,ppid=,args="], capture_output=True, text=True)
+    rows = [line.split(None, 2) for line in ps.stdout.splitlines() if line.strip()]
+    children: dict[int, list[int]] = {}
+    args = {}
+    for pid, ppid, *cmd in rows:
+        children.setdefault(int(ppid), []).append(int(pid))
+        args[int(pid)] = cmd[0] if cmd else ""
+    out, todo = {}, [root]
+    while todo:
+        for child in children.get(todo.pop(), []):
+            out[child] = args[child]
+            todo.append(child)
+    return out
+
+
+def _runs_a_round(node: subprocess.Popen) -> bool:
+    """A round process (``ega.bench.worker``) runs on the worker node ``node``."""
+    return any("ega.bench.worker" in cmd for cmd in _descendants(node.pid).values())
+
+
+def _gone(pids: list[int], timeout: float = 10.0) -> bool:
+    """Every one of ``pids`` has ended (a zombie waiting for its reaper counts as ended)."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        ps = subprocess.run(["ps", "-o", "stat=", "-p", ",".join(map(str, pids))],
+                            capture_output=True, text=True).stdout.split()
+        if all(state.startswith("Z") for state in ps):
+            return True
+        time.sleep(0.2)
+    return False
+
+
+def _kill_node(node: subprocess.Popen) -> None:
+    """What losing the machine does: SIGKILL to the node's process group and every process
+    below it (raylet, its workers, their round processes)."""
+    below = _descendants(node.pid)
+    try:
+        os.killpg(node.pid, signal.SIGKILL)
+    except ProcessLookupError:
+        pass
+    for pid in below:
+        try:
+            os.kill(pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+    node.wait()
+
+
+def _cluster_bench(tmp_path: Path, workers: int, **plan) -> tuple[dict, list[str], int]:
+    """Run the plan through ``--address`` on a head (no CPUs) + ``workers`` one-CPU nodes; when
+    the first round is reported and a round runs on the first node, kill that node (SIGKILL to
+    its whole process group) and start a new one. The bench.json, the progress lines and how
+    many rounds were in flight on the killed node."""
+    env = _ray_env()
+    port = _free_port()
+    address = f"127.0.0.1:{port}"
+    nodes: list[subprocess.Popen] = []
+    try:
+        subprocess.run(["ray", "start", "--head", "--port", str(port), "--node-ip-address",
+                        "127.0.0.1", "--num-cpus", "0", "--include-dashboard=false",
+                        "--disable-usage-stats"], env=env, check=True, capture_output=True)
+        nodes += [_worker_node(address, env, tmp_path / f"node{k}.log") for k in range(workers)]
+        objects = plan.pop("objects", PLAN["objects"])
+        cmd = ["ega", "bench", "single", "--embodiment", "rx60_parallel", "--objects",
+               ",".join(objects), "--rounds", str(plan.get("rounds", PLAN["rounds"])),
+               "--attempts", str(plan.get("attempts", PLAN["attempts"])), "--out",
+               str(tmp_path / "bench"), "--executor", "ray", "--address", address]
+        driver = subprocess.Popen(cmd, env=env, stderr=subprocess.PIPE,
+                                  stdout=(tmp_path / "stdout.txt").open("w"), text=True)
+        lines: list[str] = []
+        reader = threading.Thread(target=lambda: lines.extend(driver.stderr), daemon=True)
+        reader.start()
+        victim = nodes[0]
+        lost = 0
+        deadline = time.monotonic() + 240
+        while time.monotonic() < deadline and driver.poll() is None:
+            if any(line.startswith("round   1/") for line in lines) and \
+                    _runs_a_round(victim):
+                lost = 1
+                break
+            time.sleep(0.1)
+        assert lost, ("no round ran on the worker node after the first one finished", lines)
+        rounds_there = [p for p, cmd in _descendants(victim.pid).items()
+                        if "ega.bench.worker" in cmd]
+        _kill_node(victim)
+        assert _gone(rounds_there)  # the lost round's process died with its node
+        nodes.append(_worker_node(address, env, tmp_path / "node-new.log"))
+        driver.wait(timeout=max(1.0, deadline - time.monotonic()))
+        reader.join(timeout=5)
+        assert driver.returncode == 0, lines
+        doc = json.loads((tmp_path / "bench" / "single" / "bench.json").read_text())
+        return doc, lines, lost
+    finally:
+        for node in nodes:
+            if node.poll() is None:
+                _kill_node(node)
+        subprocess.run(["ray", "stop", "--force"], env=env, capture_output=True)
+
+
+def _every_round_once(doc: dict, lines: list[str], total: int) -> None:
+    assert [r["round"] for r in doc["rounds"]] == list(range(total))
+    assert all("error" not in r for r in doc["rounds"]), [r.get("error") for r in doc["rounds"]]
+    reported = [line for line in lines if line.startswith("round ")]
+    assert len(reported) == total  # the lost round is reported once, when its rerun lands
+    assert sum(m["rounds"] for m in doc["variants"].values()) == total
+
+
+def test_a_cluster_that_loses_its_worker_node_finishes_every_round_once(local, tmp_path):
+    out, expected = local
+    doc, lines, lost = _cluster_bench(tmp_path, workers=1)
+    assert lost == 1
+    _every_round_once(doc, lines, len(expected["rounds"]))
+    assert per_round(doc) == per_round(expected)
+    assert stored(tmp_path / "bench") == stored(out)
+
+
+@pytest.mark.slow
+def test_a_two_node_cluster_losing_a_node_gives_the_local_bench(tmp_path):
+    plan = dict(objects=["box_small", "cup"], rounds=3, attempts=2)
+    local_out = tmp_path / "local"
+    expected = run_bench(jobs(local_out, **plan), out=local_out, executor=LocalExecutor(2))
+    doc, lines, lost = _cluster_bench(tmp_path, workers=2, **plan)
+    assert lost == 1
+    _every_round_once(doc, lines, 6)
+    assert per_round(doc) == per_round(expected)
+    assert stored(tmp_path / "bench") == stored(local_out)
