@@ -201,3 +201,24 @@ def test_identity_ignores_the_origin_record():
     assert run_identity(row) == run_identity(moved)
     assert run_identity(row) != run_identity({**row, "started": 1.6})
     assert run_identity(row) != run_identity({**row, "config": json.dumps({"x": 2})})
+
+
+def test_docs_memory_md_shows_what_merge_prints(tmp_path, monkeypatch):
+    """The block of docs/memory.md's merge section: its commands, run on two one-run memories,
+    print its lines."""
+    import re
+    import shlex
+
+    page = (Path(__file__).resolve().parents[2] / "docs" / "memory.md").read_text()
+    section = page[page.index("## Merging memories"):]
+    block = re.search(r"```\n(.*?)```", section, flags=re.S).group(1).splitlines()
+    monkeypatch.chdir(tmp_path)
+    make_memory(Path("a.db"))
+    make_memory(Path("b.db"), scene="other")
+    printed = []
+    for line in block:
+        if line.startswith("$ "):
+            res = CliRunner().invoke(cli, shlex.split(line[2:])[1:])
+            printed.append(line)
+            printed += res.output.splitlines()
+    assert printed == block
