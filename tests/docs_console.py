@@ -8,6 +8,8 @@ prints. An HTML comment right before the fence says how the block is checked:
 - ``<!-- check: slow -->``: run with ``pytest -m slow`` (a benchmark, minutes);
 - ``<!-- check: needs DIST -->``: run in the default test run when the distribution DIST is
   installed (a third-party example such as ``ega-panda``), skipped otherwise;
+- ``<!-- check: by tests/PATH.py -->``: run by that test, which builds the block's input
+  files (the test must name the page);
 - ``<!-- check: recorded -->``: not run; a record of a run at a commit the text names (the
   benchmark tables of docs/bench.md). ``<!-- check: recorded from here -->`` marks every block
   after it on the page.
@@ -15,7 +17,8 @@ prints. An HTML comment right before the fence says how the block is checked:
 A shown line must appear among the printed lines; a line that carries measured times is
 compared with its numbers masked (the layout and the words must match, not the seconds), and
 so is the last number of a table's rows whose last column is a rate (``att/min``). A line
-``...`` stands for printed lines the page leaves out.
+``...`` stands for printed lines the page leaves out. A command must exit 0, unless the page
+shows it printing an ``ega: error:`` line: then it must fail.
 """
 
 from __future__ import annotations
@@ -25,8 +28,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 FENCE = re.compile(r"^```[\w-]*\s*$")
-MARK = re.compile(r"^<!--\s*check:\s*(slow|recorded|recorded from here|needs [\w.-]+)\s*"
-                  r"-->\s*$")
+MARK = re.compile(r"^<!--\s*check:\s*(slow|recorded|recorded from here|needs [\w.-]+|"
+                  r"by [\w./-]+)\s*-->\s*$")
 TIMED = ("time [s]", " [s]: ", " ms", "[ms]", "attempts/min", "wall ",
          "from the images to the chosen",
          "takes ", " s)", " s (", "rounds/min")
@@ -49,10 +52,12 @@ class Block:
 
     page: Path
     line: int
-    mode: str  # "run", "slow" or "recorded"
+    mode: str  # "run", "slow", "by" or "recorded"
     commands: list[Command]
     needs: str = ""
     """A distribution that must be installed for the block to run."""
+    by: str = ""
+    """The test that runs the block instead (mode ``by``)."""
 
     @property
     def where(self) -> str:
@@ -63,7 +68,7 @@ def blocks(page: Path) -> list[Block]:
     """The console blocks of a markdown page, in order."""
     lines = page.read_text(encoding="utf-8").splitlines()
     out: list[Block] = []
-    mode_next, rest, needs = "run", "run", ""
+    mode_next, rest, needs, by = "run", "run", "", ""
     i = 0
     while i < len(lines):
         mark = MARK.match(lines[i].strip())
@@ -73,6 +78,8 @@ def blocks(page: Path) -> list[Block]:
                 rest = "recorded"
             elif word.startswith("needs "):
                 needs = word.split()[1]
+            elif word.startswith("by "):
+                mode_next, by = "by", word.split()[1]
             else:
                 mode_next = word
             i += 1
@@ -91,8 +98,9 @@ def blocks(page: Path) -> list[Block]:
         i += 1
         mode, mode_next = (mode_next if mode_next != "run" else rest), rest
         if body and body[0][1].startswith("$ "):
-            out.append(Block(page, start + 1, mode, _commands(body), needs))
-        needs = ""
+            out.append(Block(page, start + 1, mode, _commands(body), needs,
+                             by if mode == "by" else ""))
+        needs, by = "", ""
     return out
 
 

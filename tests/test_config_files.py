@@ -127,7 +127,7 @@ def test_rerun_of_an_unknown_run_lists_the_runs(recorded):
 
 def test_a_bench_writes_its_options_and_runs_again_from_them(tmp_path):
     args = ["bench", "single", "--embodiment", "rx60_parallel", "--objects", "box_small",
-            "--rounds", "1", "--attempts", "1", "--json"]
+            "--rounds", "1", "--attempts", "1", "--backend", "oracle", "--json"]
     code, out, err = _ega(*args, "--out", str(tmp_path / "one"))
     assert code == 0, err
     first = json.loads(out)

@@ -55,3 +55,12 @@ def test_times_may_change_counts_may_not():
     rows = ["variant  rounds  att/min", "ega          2     14.4"]
     assert missing(rows, "variant  rounds  att/min\nega          2     20.1\n") == []
     assert missing(rows, "variant  rounds  att/min\nega          3     14.4\n") == [rows[1]]
+
+
+def test_a_block_checked_by_another_test(tmp_path):
+    page = tmp_path / "p.md"
+    page.write_text("<!-- check: by tests/x.py -->\n```\n$ ega memory merge a b\nok\n```\n"
+                    "```\n$ next\n```\n")
+    first, second = blocks(page)
+    assert (first.mode, first.by) == ("by", "tests/x.py")
+    assert (second.mode, second.by) == ("run", "")

@@ -60,7 +60,8 @@ def _run_page(page: Path, mode: str, cwd: Path) -> list[str]:
             problems.append(f"{where} did not run (the page's shell stopped before it)")
             continue
         out, code = printed[i]
-        if code != 0:
+        fails = any(line.startswith("ega: error:") for line in command.shown)
+        if (code != 0) != fails:
             problems.append(f"{where} exited {code}: {out.strip()[-600:]}")
             continue
         problems += [f"{where} no longer prints {line!r}" for line in missing(command.shown, out)]
@@ -96,6 +97,13 @@ def test_the_pages_show_their_outputs_as_console_blocks():
     checked = {b.page.name for b in _all() if b.mode != "recorded" and
                any(c.shown for c in b.commands)}
     assert {"getting-started.md", "stereo.md", "scenes.md", "adding-an-embodiment.md"} <= checked
+
+
+def test_blocks_checked_elsewhere_name_a_test_that_reads_the_page():
+    for block in (b for b in _all() if b.mode == "by"):
+        test = ROOT / block.by
+        assert test.is_file(), f"{block.where}: {block.by} does not exist"
+        assert block.page.name in test.read_text(), f"{block.by} does not read {block.page.name}"
 
 
 def test_the_readme_starts_with_the_two_setup_commands():

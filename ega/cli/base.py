@@ -65,6 +65,10 @@ class EgaGroup(click.Group):
             ctx.exit(1)
 
 
+DEFAULT_BACKEND = "stereo"
+"""The vision backend every command uses unless told otherwise (``--backend``): the method's
+own front end on the rendered pair. ``oracle`` reads the true edges from the simulator."""
+
 LOOK_CHOICES = ("textured", "flat")
 """``--look`` values: the keys of :data:`ega.sim.textures.LOOKS` (not imported here, so that
 the CLI starts without MuJoCo; a test keeps the two equal)."""

@@ -7,7 +7,7 @@ from typing import Any
 import click
 
 from ega.bench.protocols import VARIANTS as VARIANT_NAMES
-from ega.cli.base import LOOK_CHOICES, echo_json
+from ega.cli.base import DEFAULT_BACKEND, LOOK_CHOICES, echo_json
 from ega.cli.config import config_option, write_options
 from ega.outcome import LABELS
 
@@ -37,7 +37,7 @@ def _progress(summary: dict[str, Any], done: int, total: int) -> None:
               help="Bench seed; round r runs with seed 1000*seed + r.")
 @click.option("--workers", type=click.IntRange(min=1), default=1, show_default=True,
               help="Rounds in parallel (each round always runs in a fresh process).")
-@click.option("--backend", default="oracle", show_default=True, help="Vision backend.")
+@click.option("--backend", default=DEFAULT_BACKEND, show_default=True, help="Vision backend.")
 @click.option("--variant", default="ega+verticality", show_default=True,
               help="ega+verticality, ega+random, antipodal or paper (edges-only planning "
                    "world); comma-separated for several.")

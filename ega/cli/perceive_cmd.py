@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING, Any
 
 import click
 
+from ega.cli.base import DEFAULT_BACKEND
 from ega.specs import ConfigurableBackend, DebugViewsBackend, SeededBackend
 
 if TYPE_CHECKING:
@@ -42,7 +43,7 @@ def _capture(scene: str | None, seed: int, timer: Any) -> tuple[Any, str]:
 
 
 def _image_backend(scene: str | None, images: tuple[str | None, ...], name: str) -> str:
-    """Check the real-image options; the backend defaults to ``stereo`` for them."""
+    """Check the real-image options."""
     if scene is not None:
         raise click.UsageError("give either --scene or --left/--right/--calib, not both")
     missing = [opt for opt, v in zip(("--left", "--right", "--calib"), images, strict=True)
@@ -50,9 +51,6 @@ def _image_backend(scene: str | None, images: tuple[str | None, ...], name: str)
     if missing:
         raise click.UsageError(f"real images need --left, --right and --calib; missing "
                                f"{', '.join(missing)}")
-    ctx = click.get_current_context()
-    if ctx.get_parameter_source("backend_name") == click.core.ParameterSource.DEFAULT:
-        return "stereo"
     return name
 
 
@@ -120,8 +118,8 @@ def _run_backend(backend: VisionBackend, capture: Any, debug: bool
               help="Stereo calibration: stereo.yml (from `ega calibrate`), "
                    "intrinsics.yml with extrinsics.yml beside it (OpenCV's stereo_calib), "
                    "or a Middlebury calib.txt.")
-@click.option("--backend", "backend_name", default="oracle", show_default=True,
-              help="Vision backend (see `ega backends`; stereo for --left/--right).")
+@click.option("--backend", "backend_name", default=DEFAULT_BACKEND, show_default=True,
+              help="Vision backend (see `ega backends`; the oracle needs a simulated scene).")
 @click.option("--out", required=True, type=click.Path(dir_okay=False),
               help="Primitives file to write (ega.primitives/1 JSON).")
 @click.option("--seed", type=int, default=0, show_default=True,

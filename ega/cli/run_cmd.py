@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING, Any
 
 import click
 
-from ega.cli.base import LOOK_CHOICES, echo_json
+from ega.cli.base import DEFAULT_BACKEND, LOOK_CHOICES, echo_json
 from ega.cli.config import config_option, file_values
 from ega.outcome import LABELS
 
@@ -41,7 +41,7 @@ def _run_config_fields() -> list[str]:
 @click.option("--scene", default="default", show_default=True, help="Preset or TOML file.")
 @click.option("--attempts", type=click.IntRange(min=1), default=30, show_default=True)
 @click.option("--seed", type=int, default=0, show_default=True)
-@click.option("--backend", default="stereo", show_default=True, help="Vision backend.")
+@click.option("--backend", default=DEFAULT_BACKEND, show_default=True, help="Vision backend.")
 @click.option("--ranker", default="verticality", show_default=True, help="NAME or NAME:ARG.")
 @click.option("--memory", default="ega-memory.db", show_default=True,
               type=click.Path(dir_okay=False), help="Episodic-memory file (SQLite).")

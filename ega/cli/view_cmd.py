@@ -8,6 +8,7 @@ from typing import Any
 
 import click
 
+from ega.cli.base import DEFAULT_BACKEND
 from ega.cli.scene_cmd import SPEC_HELP
 
 
@@ -18,7 +19,7 @@ def _is_primitives_file(spec: str) -> bool:
 @click.command()
 @click.argument("spec", metavar="SPEC_OR_FILE")
 @click.option("--embodiment", help="Draw this robot, realise and filter the grasps with it.")
-@click.option("--backend", default="oracle", show_default=True,
+@click.option("--backend", default=DEFAULT_BACKEND, show_default=True,
               help="Vision backend that perceives a simulated scene.")
 @click.option("--html", "html_out", type=click.Path(dir_okay=False, path_type=Path),
               help="Write a self-contained HTML page here and exit (no server).")

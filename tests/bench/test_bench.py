@@ -59,7 +59,7 @@ def test_two_workers_give_the_serial_result(serial, tmp_path):
     result = CliRunner().invoke(cli, ["bench", "single", "--embodiment", "rx60_parallel",
                                       "--objects", ",".join(OBJECTS), "--rounds", "1",
                                       "--attempts", "2", "--workers", "2", "--out",
-                                      str(tmp_path), "--json"])
+                                      str(tmp_path), "--backend", "oracle", "--json"])
     assert result.exit_code == 0, result.output
     parallel = json.loads(result.stdout)
     assert stored(tmp_path) == stored(out)
@@ -87,7 +87,8 @@ def test_unknown_embodiment_fails_before_spawning(tmp_path):
 def test_compare_on_a_pile_round(tmp_path):
     result = CliRunner().invoke(cli, ["bench", "pile", "--embodiment", "rx60_parallel",
                                       "--rounds", "1", "--attempts", "2", "--compare",
-                                      "--workers", "2", "--out", str(tmp_path)])
+                                      "--workers", "2", "--out", str(tmp_path),
+                                      "--backend", "oracle"])
     assert result.exit_code == 0, result.output
     for variant in ("ega+verticality", "ega+random", "antipodal", "paper"):
         assert variant in result.stdout
@@ -155,7 +156,7 @@ def test_the_command_refuses_and_resumes(serial, tmp_path):
     out, _ = serial
     shutil.copytree(out, tmp_path / "b")
     args = ["bench", "single", "--embodiment", "rx60_parallel", "--objects", ",".join(OBJECTS),
-            "--rounds", "1", "--attempts", "2", "--out", str(tmp_path / "b")]
+            "--rounds", "1", "--attempts", "2", "--out", str(tmp_path / "b"), "--backend", "oracle"]
     refused = CliRunner().invoke(cli, args)
     assert refused.exit_code == 2 and "--resume" in refused.output
     both = CliRunner().invoke(cli, [*args, "--resume", "--force"])

@@ -91,7 +91,7 @@ def test_empty_air_and_floor_collision_are_sensed(hand, empty_world):
 def test_pile_bench_with_free_gripper_runs_and_stores_attempts(tmp_path):
     result = CliRunner().invoke(cli, ["bench", "pile", "--embodiment", "rx60_parallel",
                                       "--free-gripper", "--rounds", "1", "--attempts", "3",
-                                      "--out", str(tmp_path), "--json"])
+                                      "--out", str(tmp_path), "--backend", "oracle", "--json"])
     assert result.exit_code == 0, result.output
     doc = json.loads(result.stdout)
     assert doc["free_gripper"] is True and doc["embodiment"] == "rx60_parallel"

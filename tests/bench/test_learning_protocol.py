@@ -86,7 +86,8 @@ def tiny(tmp_path_factory):
         mp.setattr(learning, "learn", learn_with_seeded)
         result = CliRunner().invoke(cli, ["bench", "learning", "--embodiment", EMBODIMENT,
                                           "--rounds", "3", "--attempts", "2", "--workers", "2",
-                                          "--ucb", "0.5", "--out", str(out), "--json"])
+                                          "--ucb", "0.5", "--out", str(out), "--backend", "oracle",
+                                          "--json"])
     assert result.exit_code == 0, result.output
     return out, json.loads(result.stdout)
 

@@ -133,7 +133,8 @@ def start_view(tmp_path: Path) -> tuple[subprocess.Popen, int, str]:
     """``ega view`` (live) on a one-object scene, started with SIGINT ignored; returns it, its
     server's pid and the URL."""
     proc = subprocess.Popen([sys.executable, "-m", "ega.cli", "view", "single:box_medium",
-                             "--max-hypotheses", "20"], stdout=subprocess.PIPE,
+                             "--backend", "oracle", "--max-hypotheses", "20"],
+                            stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True, cwd=tmp_path,
                             preexec_fn=_as_a_background_job)
     assert proc.stdout is not None

@@ -25,7 +25,8 @@ def commands_of(page: Path) -> list[dict]:
 def test_scene_with_an_embodiment_to_html(tmp_path: Path) -> None:
     out = tmp_path / "view.html"
     result = CliRunner().invoke(cli, ["view", "default", "--embodiment", "rx60_parallel",
-                                      "--html", str(out), "--max-hypotheses", "0"])
+                                      "--html", str(out), "--max-hypotheses", "0",
+                                      "--backend", "oracle"])
     assert result.exit_code == 0, result.output
     assert "scene default: 4 objects" in result.output and "accepted" in result.output
     cmds = commands_of(out)
