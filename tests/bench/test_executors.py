@@ -106,6 +106,26 @@ def test_a_landed_memory_replaces_the_old_file_whole(local, tmp_path):
     assert not Path(job.memory).exists()
 
 
+def test_a_task_recreates_relative_files_and_refuses_absolute_ones_it_lacks(tmp_path):
+    """:func:`ray_round` (called here without Ray): a learned model under a relative path is
+    written under the scratch directory, where the round reads it (this one is not a model);
+    an absolute path this node does not hold fails the round with one line."""
+    from ega.bench.executors import needed_files, ray_round
+
+    [job] = plan_held_out("learned", "learned:models/m.npz", first_index=0, rounds=1,
+                          attempts=1, seed=0, embodiment="rx60_parallel", backend="oracle",
+                          out=Path("rel"))
+    assert needed_files(job) == {}  # not on the driver here: nothing to ship
+    shipped = ray_round(job.to_spec(), {"models/m.npz": b"not a model"})
+    assert "models/m.npz: file: is not an ega.rbf/1 model" in shipped["summary"]["error"]
+    absent = str(tmp_path / "absent.npz")
+    [job] = plan_held_out("learned", f"learned:{absent}", first_index=0, rounds=1, attempts=1,
+                          seed=0, embodiment="rx60_parallel", backend="oracle", out=tmp_path)
+    shipped = ray_round(job.to_spec(), {absent: b"model bytes"})
+    assert shipped["memory"] is None
+    assert shipped["summary"]["error"].startswith(f"{absent}: not on node ")
+
+
 # --- a real cluster: a head without CPUs, one worker node, the worker killed mid-way ---------
 
 def _free_port() -> int:
@@ -182,9 +202,9 @@ def _kill_node(node: subprocess.Popen) -> None:
 
 def _cluster_bench(tmp_path: Path, workers: int, **plan) -> tuple[dict, list[str], int]:
     """Run the plan through ``--address`` on a head (no CPUs) + ``workers`` one-CPU nodes; when
-    the first round is reported and a round runs on the first node, kill that node (SIGKILL to
-    its whole process group) and start a new one. The bench.json, the progress lines and how
-    many rounds were in flight on the killed node."""
+    the first round is reported and a round runs on a node, kill that node (SIGKILL to its
+    process group and every process below it) and start a new one. The bench.json, the
+    progress lines and how many rounds were in flight on the killed node."""
     env = _ray_env()
     port = _free_port()
     address = f"127.0.0.1:{port}"
@@ -204,16 +224,14 @@ def _cluster_bench(tmp_path: Path, workers: int, **plan) -> tuple[dict, list[str
         lines: list[str] = []
         reader = threading.Thread(target=lambda: lines.extend(driver.stderr), daemon=True)
         reader.start()
-        victim = nodes[0]
-        lost = 0
+        victim = None
         deadline = time.monotonic() + 240
-        while time.monotonic() < deadline and driver.poll() is None:
-            if any(line.startswith("round   1/") for line in lines) and \
-                    _runs_a_round(victim):
-                lost = 1
-                break
+        while time.monotonic() < deadline and driver.poll() is None and victim is None:
+            if any(line.startswith("round   1/") for line in lines):
+                victim = next((n for n in nodes if _runs_a_round(n)), None)
             time.sleep(0.1)
-        assert lost, ("no round ran on the worker node after the first one finished", lines)
+        assert victim is not None, ("no round ran on a worker node after the first one "
+                                    "finished", lines)
         rounds_there = [p for p, cmd in _descendants(victim.pid).items()
                         if "ega.bench.worker" in cmd]
         _kill_node(victim)
@@ -223,7 +241,7 @@ def _cluster_bench(tmp_path: Path, workers: int, **plan) -> tuple[dict, list[str
         reader.join(timeout=5)
         assert driver.returncode == 0, lines
         doc = json.loads((tmp_path / "bench" / "single" / "bench.json").read_text())
-        return doc, lines, lost
+        return doc, lines, len(rounds_there)
     finally:
         for node in nodes:
             if node.poll() is None:
