@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import click
 
@@ -10,6 +10,9 @@ from ega.bench.protocols import VARIANTS as VARIANT_NAMES
 from ega.cli.base import DEFAULT_BACKEND, LOOK_CHOICES, echo_json
 from ega.cli.config import config_option, write_options
 from ega.outcome import LABELS
+
+if TYPE_CHECKING:
+    from ega.bench.executors import LocalExecutor, RayExecutor
 
 
 def _progress(summary: dict[str, Any], done: int, total: int) -> None:
@@ -103,8 +106,10 @@ def bench(protocol: str, embodiment: str, rounds: int | None, attempts: int | No
         from ega.bench.runner import claim_directory
 
         claim_directory(Path(out_dir) / "learning", on_existing)
-        _learning(embodiment, rounds, attempts, seed, workers, backend, out_dir, ucb, as_json,
-                  bool(compare or objects or free_gripper or variant != "ega+verticality"))
+        with executor:
+            _learning(embodiment, rounds, attempts, seed, executor, backend, out_dir, ucb,
+                      as_json, bool(compare or objects or free_gripper
+                                    or variant != "ega+verticality"))
         _write_back(out_dir, protocol)
         return
     if ucb is not None:
@@ -138,9 +143,11 @@ def _write_back(out_dir: str, protocol: str) -> None:
     click.echo(f"options: {path}", err=True)
 
 
-def _where(executor: Any) -> str:
+def _where(executor: LocalExecutor | RayExecutor) -> str:
     """How the rounds run, for the first line."""
-    if executor.name == "local":
+    from ega.bench.executors import RayExecutor
+
+    if not isinstance(executor, RayExecutor):
         return f"{executor.workers} worker(s)"
     if executor.address:
         return f"on the Ray cluster at {executor.address}"
@@ -190,7 +197,8 @@ def table(doc: dict[str, Any]) -> str:
 
 
 def _learning(embodiment: str, rounds: int | None, attempts: int | None, seed: int,
-              executor: Any, backend: str, out_dir: str, ucb: float | None, as_json: bool,
+              executor: LocalExecutor | RayExecutor, backend: str, out_dir: str,
+              ucb: float | None, as_json: bool,
               variant_options: bool) -> None:
     """``ega bench learning``: run :func:`ega.bench.learning.run_learning`, print its table."""
     from ega.bench.learning import run_learning
