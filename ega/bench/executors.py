@@ -95,8 +95,8 @@ class RayExecutor:
     """Each round a Ray task (``num_cpus=1``) on a local instance or an existing cluster.
 
     Args:
-        workers: CPUs of the local Ray instance (ignored with ``address``: the cluster's CPUs
-            decide how many rounds run at once).
+        workers: CPUs of the local Ray instance. With ``address`` the cluster's CPUs decide
+            how many rounds run at once, and ``workers`` becomes their number when connected.
         address: an existing cluster (``HOST:PORT`` of its head, or ``auto``); None starts a
             local instance for this executor and stops it in :meth:`close`.
         max_retries: Ray's retries of a task whose worker or node died.
@@ -128,6 +128,8 @@ class RayExecutor:
                         if self.address else "could not start a local Ray instance")
                 raise EgaError(f"{what}: {' '.join(str(exc).split())[:200]}") from None
             self._started = True
+            if self.address:  # what bench.json records as workers: the cluster's CPUs now
+                self.workers = int(ray.cluster_resources().get("CPU", 0)) or self.workers
         if self._remote is None:
             self._remote = ray.remote(num_cpus=1, max_retries=self.max_retries)(ray_round)
         return ray

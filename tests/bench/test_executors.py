@@ -218,7 +218,8 @@ def _cluster_bench(tmp_path: Path, workers: int, **plan) -> tuple[dict, list[str
         cmd = ["ega", "bench", "single", "--embodiment", "rx60_parallel", "--objects",
                ",".join(objects), "--rounds", str(plan.get("rounds", PLAN["rounds"])),
                "--attempts", str(plan.get("attempts", PLAN["attempts"])), "--out",
-               str(tmp_path / "bench"), "--executor", "ray", "--address", address]
+               str(tmp_path / "bench"), "--backend", "oracle", "--executor", "ray",
+               "--address", address]
         driver = subprocess.Popen(cmd, env=env, stderr=subprocess.PIPE,
                                   stdout=(tmp_path / "stdout.txt").open("w"), text=True)
         lines: list[str] = []
@@ -276,3 +277,41 @@ def test_a_two_node_cluster_losing_a_node_gives_the_local_bench(tmp_path):
     _every_round_once(doc, lines, 6)
     assert per_round(doc) == per_round(expected)
     assert stored(tmp_path / "bench") == stored(local_out)
+
+
+@pytest.mark.slow
+@pytest.mark.filterwarnings("ignore::RuntimeWarning")
+def test_the_learning_bench_on_ray_gives_the_local_rounds(tmp_path, monkeypatch):
+    """``ega bench learning --executor ray`` with a relative --out: the learned rounds read the
+    model shipped to their task and give the local executor's rounds."""
+    from ega.bench import learning
+    from tests.bench.test_learning_protocol import SEEDED
+    from tests.learning.test_learning import filled_memory
+
+    monkeypatch.chdir(tmp_path)
+    seeded = [tmp_path / "seeded-successful.db", tmp_path / "seeded-unsuccessful.db"]
+    for path, label in zip(seeded, ("successful", "unsuccessful"), strict=True):
+        filled_memory(path, SEEDED, only=label)
+    bench_learn = learning.learn
+    monkeypatch.setattr(learning, "MIN_TRAINABLE", 2)
+    monkeypatch.setattr(learning, "learn", lambda memories, model, seed=0: bench_learn(
+        [*memories, *seeded], model, seed))
+    docs = {}
+    for executor in ("local", "ray"):
+        res = CliRunner().invoke(cli, ["bench", "learning", "--embodiment", "rx60_parallel",
+                                       "--rounds", "3", "--attempts", "2", "--workers", "2",
+                                       "--out", executor, "--backend", "oracle",
+                                       "--executor", executor, "--json"])
+        assert res.exit_code == 0, res.output
+        docs[executor] = json.loads(res.stdout)
+    local, on_ray = docs["local"], docs["ray"]
+    assert list(on_ray["variants"]) == ["verticality", "learned"]
+    assert on_ray["learning"]["model"] == "ray/learning/model.npz"  # relative, as given
+
+    def same(doc: dict) -> list[dict]:  # the rounds without timings, paths named by --out
+        return [{k: (v.replace(doc["executor"] + "/", "OUT/", 1) if isinstance(v, str) else v)
+                 for k, v in r.items() if k != "seconds"} for r in doc["rounds"]]
+
+    assert same(on_ray) == same(local)
+    assert all("error" not in r for r in on_ray["rounds"])
+    assert stored(Path("ray")) == stored(Path("local"))
