@@ -142,6 +142,18 @@ def _ray_env() -> dict[str, str]:
     return env
 
 
+def _wait_for_port(port: int, head: subprocess.Popen, timeout: float = 60.0) -> None:
+    """Until the head's GCS accepts connections on ``port``."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        assert head.poll() is None, "ray start --head ended"
+        with socket.socket() as s:
+            if s.connect_ex(("127.0.0.1", port)) == 0:
+                return
+        time.sleep(0.2)
+    raise TimeoutError(f"no Ray head on port {port} after {timeout} s")
+
+
 def _worker_node(address: str, env: dict[str, str], log: Path) -> subprocess.Popen:
     """A worker node of one CPU in its own process group (its raylet, workers and rounds)."""
     return subprocess.Popen([shutil.which("ray") or "ray", "start", "--address", address,
@@ -201,7 +213,8 @@ def _kill_node(node: subprocess.Popen) -> None:
 
 
 def _cluster_bench(tmp_path: Path, workers: int, **plan) -> tuple[dict, list[str], int]:
-    """Run the plan through ``--address`` on a head (no CPUs) + ``workers`` one-CPU nodes; when
+    """Run the plan through ``--address`` on a head (no CPUs) + ``workers`` one-CPU nodes, each
+    ``ray start --block`` in its own session (so that the test ends only its own processes); when
     the first round is reported and a round runs on a node, kill that node (SIGKILL to its
     process group and every process below it) and start a new one. The bench.json, the
     progress lines and how many rounds were in flight on the killed node."""
@@ -210,9 +223,12 @@ def _cluster_bench(tmp_path: Path, workers: int, **plan) -> tuple[dict, list[str
     address = f"127.0.0.1:{port}"
     nodes: list[subprocess.Popen] = []
     try:
-        subprocess.run(["ray", "start", "--head", "--port", str(port), "--node-ip-address",
-                        "127.0.0.1", "--num-cpus", "0", "--include-dashboard=false",
-                        "--disable-usage-stats"], env=env, check=True, capture_output=True)
+        nodes.append(subprocess.Popen(
+            [shutil.which("ray") or "ray", "start", "--head", "--port", str(port),
+             "--node-ip-address", "127.0.0.1", "--num-cpus", "0", "--include-dashboard=false",
+             "--disable-usage-stats", "--block"], env=env, start_new_session=True,
+            stdout=(tmp_path / "head.log").open("w"), stderr=subprocess.STDOUT))
+        _wait_for_port(port, nodes[0])
         nodes += [_worker_node(address, env, tmp_path / f"node{k}.log") for k in range(workers)]
         objects = plan.pop("objects", PLAN["objects"])
         cmd = ["ega", "bench", "single", "--embodiment", "rx60_parallel", "--objects",
@@ -229,7 +245,7 @@ def _cluster_bench(tmp_path: Path, workers: int, **plan) -> tuple[dict, list[str
         deadline = time.monotonic() + 240
         while time.monotonic() < deadline and driver.poll() is None and victim is None:
             if any(line.startswith("round   1/") for line in lines):
-                victim = next((n for n in nodes if _runs_a_round(n)), None)
+                victim = next((n for n in nodes[1:] if _runs_a_round(n)), None)  # a worker
             time.sleep(0.1)
         assert victim is not None, ("no round ran on a worker node after the first one "
                                     "finished", lines)
@@ -244,10 +260,9 @@ def _cluster_bench(tmp_path: Path, workers: int, **plan) -> tuple[dict, list[str
         doc = json.loads((tmp_path / "bench" / "single" / "bench.json").read_text())
         return doc, lines, len(rounds_there)
     finally:
-        for node in nodes:
+        for node in reversed(nodes):  # only this test's processes: no `ray stop`
             if node.poll() is None:
                 _kill_node(node)
-        subprocess.run(["ray", "stop", "--force"], env=env, capture_output=True)
 
 
 def _every_round_once(doc: dict, lines: list[str], total: int) -> None:
