@@ -9,10 +9,10 @@ from pathlib import Path
 
 import pytest
 
+from ega.behaviour.memory import EpisodicMemory
 from ega.bench.curve import curve_table, prefix_rounds, run_curve, write_plot
 from ega.bench.ledger import done, run_resumable, summary_path
 from ega.bench.protocols import plan_rounds
-from ega.behaviour.memory import EpisodicMemory
 from tests.learning.test_learning import filled_memory
 
 pytestmark = pytest.mark.filterwarnings("ignore:One of the clusters is empty")
