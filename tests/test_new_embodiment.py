@@ -180,3 +180,30 @@ def test_the_generated_package_installs_registers_grasps_and_passes_its_tests(ge
     finally:
         _pip("uninstall", "-y", f"ega-{name}")
     assert np.all([ep.name != name for ep in importlib.metadata.entry_points(group="ega")])
+
+
+def test_a_small_arm_gets_its_workspace_and_a_drop_point_it_reaches(tmp_path):
+    """The UR3 (0.5 m reach) reaches neither the default workspace's home nor the default drop
+    point: with --workspace nearer its base it gets a home above it and a drop point beside
+    it, both in reach (``ega.robot.home.unreachable``)."""
+    urdf = _share() / "example-robot-data/robots/ur_description/urdf/ur3_robot.urdf"
+    code, out, err = _new("ur3t", "--urdf", str(urdf), "--out", str(tmp_path / "a"))
+    assert code == 2 and "choose a workspace the arm reaches" in err and "--workspace" in err
+    code, out, err = _new("ur3t", "--urdf", str(urdf), "--stroke", "0.06", "--workspace",
+                          "0.2,-0.15,0.35,0.15", "--out", str(tmp_path))
+    assert code == 0, err
+    assert "warning" not in out
+    plugin = (tmp_path / "ega-ur3t" / "ega_ur3t" / "__init__.py").read_text()
+    assert "WORKSPACE = ((0.2, -0.15, 0.0), (0.35, 0.15, 0.2))" in plugin
+    point = re.search(r"^DROP_POINT = \((.*)\)$", plugin, re.M)
+    assert point is not None
+    x, y, z = (float(v) for v in point.group(1).split(","))
+    assert (x, y) != (0.1, 0.45) and y > 0.15 and 0.2 <= z <= 0.25  # beside the workspace
+
+
+@pytest.mark.parametrize("value", ["1,2,3", "0.5,0,0.3,0.2", "nan,0,1,1"])
+def test_a_bad_workspace_is_one_usage_line(ur5_urdf, tmp_path, value):
+    code, out, err = _new("ur5w", "--urdf", str(ur5_urdf), "--workspace", value,
+                          "--out", str(tmp_path))
+    assert code == 2 and "Invalid value for --workspace" in err
+    assert not (tmp_path / "ega-ur5w").exists()

@@ -33,19 +33,24 @@ def new() -> None:
 @click.option("--package-dir", "package_dirs", multiple=True, type=click.Path(file_okay=False),
               help="A root of the URDF's package:// mesh URIs (repeatable; the URDF's own "
                    "parent directories are searched too).")
+@click.option("--workspace", default=None, metavar="XMIN,YMIN,XMAX,YMAX",
+              help="Where objects lie on the floor, in the arm's base frame [m] (default: "
+                   "0.30,-0.20,0.55,0.20, that of the built-in embodiments); home is chosen "
+                   "above its centre.")
 @click.option("--out", "out", default=".", show_default=True, type=click.Path(file_okay=False),
               help="Where to write the package directory ega-NAME.")
 def embodiment(name: str, urdf: str, gripper: str, stroke: float, grip_force: float,
                tip_link: str | None, base_link: str | None, srdf: str | None,
-               package_dirs: tuple[str, ...], out: str) -> None:
+               package_dirs: tuple[str, ...], workspace: str | None, out: str) -> None:
     """Write ega-NAME/: a package (pyproject with the ega entry point, the plugin module, its
     tests running the conformance suite, a README) for the arm of the URDF with a generic
     parallel gripper on its flange. pip install -e it to register NAME."""
-    from ega.robot.scaffold import new_embodiment
+    from ega.robot.scaffold import WORKSPACE, new_embodiment
 
+    box = WORKSPACE if workspace is None else _workspace(workspace, WORKSPACE)
     made = new_embodiment(name, urdf, out, tip_link=tip_link, base_link=base_link,
                           stroke=stroke, grip_force=grip_force, srdf=srdf,
-                          package_dirs=package_dirs)
+                          package_dirs=package_dirs, workspace=box)
     c = made.chain
     click.echo(f"wrote {made.path}/: {name} = {c.name} ({len(c.joints)} joints, "
                f"{c.base} … {c.tip}) + parallel gripper ({stroke * 1e3:.0f} mm)")
@@ -57,3 +62,19 @@ def embodiment(name: str, urdf: str, gripper: str, stroke: float, grip_force: fl
     click.echo(f"  pip install -e {made.path}")
     click.echo(f"  ega grasp-test --embodiment {name} --strict")
     click.echo(f"  pytest {made.path}/tests")
+
+
+def _workspace(text: str, default: tuple[tuple[float, float, float], tuple[float, float, float]]
+               ) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+    """``XMIN,YMIN,XMAX,YMAX`` [m] as a workspace box with the default's heights."""
+    import math
+
+    try:
+        x0, y0, x1, y1 = (float(v) for v in text.split(","))
+    except ValueError:
+        raise click.BadParameter(f"expected XMIN,YMIN,XMAX,YMAX in metres, got {text!r}",
+                                 param_hint="--workspace") from None
+    if not all(math.isfinite(v) for v in (x0, y0, x1, y1)) or x0 >= x1 or y0 >= y1:
+        raise click.BadParameter(f"expected finite XMIN < XMAX and YMIN < YMAX, got {text!r}",
+                                 param_hint="--workspace")
+    return (x0, y0, default[0][2]), (x1, y1, default[1][2])

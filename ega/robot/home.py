@@ -82,7 +82,8 @@ def choose_home(kin: Kinematics, workspace: ArrayLike, links: Sequence[str] = ()
     if best is None:
         raise EgaError(f"no collision-free IK solution puts the TCP {height:g} m above the "
                        f"workspace centre ({target[0, 3]:.2f}, {target[1, 3]:.2f}) m pointing "
-                       "down: move the workspace (--workspace) or the base")
+                       "down: choose a workspace the arm reaches (ega new embodiment "
+                       "--workspace) or move the base")
     return best
 
 

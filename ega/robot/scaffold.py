@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 from importlib.resources import files
 from pathlib import Path
 from string import Template
+from typing import Any
 
 import numpy as np
 
@@ -33,8 +34,41 @@ from ega.robot.urdf_arm import ArmChain, derive_urdf, mesh_filenames, read_arm, 
 NAME_PATTERN = re.compile(r"[a-z][a-z0-9_]*")
 WORKSPACE = ((0.30, -0.20, 0.0), (0.55, 0.20, 0.20))
 """The default object workspace [m] (that of the built-in embodiments)."""
+Box = tuple[tuple[float, float, float], tuple[float, float, float]]
 DROP_POINT = (0.10, 0.45, 0.25)
 DROP_ZONE = ((-0.05, 0.30, -0.01), (0.25, 0.60, 0.15))
+"""The default drop point (the TCP where objects are released [m]) and the drop zone (the box
+they must end in [m]), as for the built-in embodiments; :func:`choose_drop` looks further when
+the arm cannot reach it."""
+DROP_HALF = 0.10
+"""Half the side of a chosen drop zone [m]."""
+DROP_HEIGHTS = (0.25, 0.20)
+"""Heights of a chosen drop point above the floor [m], tried in order (a small arm reaches
+the lower one only)."""
+
+
+def choose_drop(kin: Any, home: Any, workspace: Box
+                ) -> tuple[tuple[float, float, float], Box] | None:
+    """The first drop point in reach from ``home`` (a top-down pose and its approach): the
+    default, else beside the workspace (to its +y, its −y side, then behind it), each with the
+    drop zone a square of side 2 · DROP_HALF under it, clear of the workspace; None if none."""
+    from ega.robot.home import unreachable
+
+    (x0, y0, _), (x1, y1, _) = workspace
+    cx = (x0 + x1) / 2
+    gap = DROP_HALF + 0.05
+    candidates = [DROP_POINT[:2], (cx, y1 + gap), (cx, y0 - gap), (x0 - gap, (y0 + y1) / 2)]
+    for k, (x, y) in enumerate(candidates):
+        for z in ((DROP_POINT[2],) if k == 0 else DROP_HEIGHTS):
+            point = (round(x, 3), round(y, 3), z)
+            if unreachable(kin, home, [point]):
+                continue
+            if k == 0:
+                return DROP_POINT, DROP_ZONE
+            zone = ((round(x - DROP_HALF, 3), round(y - DROP_HALF, 3), -0.01),
+                    (round(x + DROP_HALF, 3), round(y + DROP_HALF, 3), 0.15))
+            return point, zone
+    return None
 STIFFNESS_ERROR = 0.05
 """Servo error at which a joint's effort limit is reached [rad]: kp = effort / this."""
 DEFAULT_EFFORT = 100.0
@@ -97,9 +131,12 @@ def new_embodiment(name: str, urdf: str | Path, out: str | Path = ".", *,
                    tip_link: str | None = None, base_link: str | None = None,
                    stroke: float = 0.08, grip_force: float = 40.0,
                    srdf: str | Path | None = None,
-                   package_dirs: tuple[str | Path, ...] = ()) -> NewEmbodiment:
+                   package_dirs: tuple[str | Path, ...] = (),
+                   workspace: tuple[tuple[float, float, float], tuple[float, float, float]]
+                   = WORKSPACE) -> NewEmbodiment:
     """Write the package ``ega-NAME`` into ``out`` for the arm of ``urdf`` with a generic
-    parallel gripper opening ``stroke`` [m] with ``grip_force`` [N] per finger (module
+    parallel gripper opening ``stroke`` [m] with ``grip_force`` [N] per finger, objects in
+    the ``workspace`` box ((x, y, z) min, max [m], in the arm's base frame) (module
     docstring)."""
     check_name(name)
     urdf = Path(urdf)
@@ -118,7 +155,7 @@ def new_embodiment(name: str, urdf: str | Path, out: str | Path = ".", *,
     stage = Path(tempfile.mkdtemp(prefix=f".ega-{dist}-", dir=out))
     try:
         result = _write(stage, name, dist, module, urdf, chain, gripper, srdf,
-                        [Path(p) for p in package_dirs])
+                        [Path(p) for p in package_dirs], workspace)
         stage.rename(target)
     except BaseException:
         shutil.rmtree(stage, ignore_errors=True)
@@ -127,7 +164,8 @@ def new_embodiment(name: str, urdf: str | Path, out: str | Path = ".", *,
 
 
 def _write(stage: Path, name: str, dist: str, module: str, urdf: Path, chain: ArmChain,
-           gripper: ParallelGripper, srdf: str | Path | None, package_dirs: list[Path]
+           gripper: ParallelGripper, srdf: str | Path | None, package_dirs: list[Path],
+           workspace: tuple[tuple[float, float, float], tuple[float, float, float]]
            ) -> tuple[ArmChain, tuple[float, ...], tuple[tuple[str, str], ...], str,
                       tuple[str, ...]]:
     pkg = stage / module
@@ -151,15 +189,19 @@ def _write(stage: Path, name: str, dist: str, module: str, urdf: Path, chain: Ar
     kin = _kinematics(urdf, derived, joints, [stage], locked, disabled)
     below = [j.name for j in chain.joints[2:]]
     checked = [link for link in chain.links if link in _children(urdf, below)] + ["tcp"]
-    home = choose_home(kin, WORKSPACE, checked)
-    lo, hi = np.asarray(WORKSPACE)
+    home = choose_home(kin, workspace, checked)
+    lo, hi = np.asarray(workspace)
     corners = [(x, y, lo[2] + 0.05) for x in (lo[0], hi[0]) for y in (lo[1], hi[1])]
     warnings = [f"a top-down grasp at ({p[0]:.2f}, {p[1]:.2f}, {p[2]:.2f}) m is out of reach "
-                "from home: edit WORKSPACE" for p in unreachable(kin, home, corners)]
-    warnings += [f"the drop point ({p[0]:.2f}, {p[1]:.2f}, {p[2]:.2f}) m is out of reach "
-                 "from home: edit DROP_POINT and DROP_ZONE"
-                 for p in unreachable(kin, home, [DROP_POINT])]
-    values = _values(name, dist, module, urdf, chain, gripper, home, disabled, source)
+                "from home: choose another --workspace (or edit WORKSPACE)"
+                for p in unreachable(kin, home, corners)]
+    drop = choose_drop(kin, home, workspace)
+    if drop is None:
+        drop = DROP_POINT, DROP_ZONE
+        warnings.append(f"no drop point beside the workspace is in reach from home (the "
+                        f"default {DROP_POINT} m neither): edit DROP_POINT and DROP_ZONE")
+    values = _values(name, dist, module, urdf, chain, gripper, home, disabled, source,
+                     workspace, drop)
     (stage / "tests").mkdir()
     for template, dest in (("pyproject.toml", stage / "pyproject.toml"),
                            ("plugin.py", pkg / "__init__.py"),
@@ -193,7 +235,9 @@ def _children(urdf: Path, joints: list[str]) -> set[str]:
 
 def _values(name: str, dist: str, module: str, urdf: Path, chain: ArmChain,
             gripper: ParallelGripper, home: np.ndarray, disabled: tuple[tuple[str, str], ...],
-            source: str) -> dict[str, str]:
+            source: str,
+            workspace: tuple[tuple[float, float, float], tuple[float, float, float]],
+            drop: tuple[tuple[float, float, float], Box]) -> dict[str, str]:
     efforts = [j.effort if j.effort > 0 else DEFAULT_EFFORT for j in chain.joints]
     speeds = [j.speed if j.speed > 0 else DEFAULT_SPEED for j in chain.joints]
     kp = [round(e / STIFFNESS_ERROR, 1) for e in efforts]
@@ -216,9 +260,9 @@ def _values(name: str, dist: str, module: str, urdf: Path, chain: ArmChain,
         "max_aperture": repr(gripper.max_aperture), "grip_force": repr(gripper.grip_force),
         "aperture_mm": f"{gripper.max_aperture * 1e3:.0f}",
         "home": _tuple(home, 4), "home_height": f"{HOME_HEIGHT:.2f}",
-        "workspace": _tuple(WORKSPACE), "drop_point": _tuple(DROP_POINT),
-        "drop_zone": _tuple(DROP_ZONE), "disabled": _tuple(disabled) if disabled else "()",
+        "workspace": _tuple(workspace), "drop_point": _tuple(drop[0]),
+        "drop_zone": _tuple(drop[1]), "disabled": _tuple(disabled) if disabled else "()",
         "disabled_source": source, "n_disabled": str(len(disabled)),
-        "ws_x": f"{WORKSPACE[0][0]:.2f}–{WORKSPACE[1][0]:.2f}",
-        "ws_y": f"{WORKSPACE[0][1]:.2f}–{WORKSPACE[1][1]:.2f}",
+        "ws_x": f"{workspace[0][0]:.2f}–{workspace[1][0]:.2f}",
+        "ws_y": f"{workspace[0][1]:.2f}–{workspace[1][1]:.2f}",
     }
