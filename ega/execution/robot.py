@@ -187,6 +187,7 @@ def robot_world(embodiment: object, scene: Scene | str | Path, *, seed: int | No
     ``look`` (:data:`ega.sim.textures.LOOKS`) overrides the scene's.
     """
     from ega.sim.place_on import place_on
+    from ega.sim.placing import UnplaceableDraw
     from ega.sim.presets import load_scene
 
     emb = require_simulated(embodiment)
@@ -209,8 +210,13 @@ def robot_world(embodiment: object, scene: Scene | str | Path, *, seed: int | No
             placed = dataclasses.replace(placed, look=look)
         return build_world(placed, itf.attachment, settle=settle), itf
 
+    unplaceable: UnplaceableDraw | None = None
     for redraw in range(MAX_REDRAWS + 1 if drawn else 1):
-        world, itf = draw(redraw)
+        try:
+            world, itf = draw(redraw)
+        except UnplaceableDraw as exc:  # these objects do not fit the region: draw others
+            unplaceable = exc
+            continue
         on_robot = objects_on_robot(world) if settle else []
         outside = objects_outside(world, emb.workspace) if settle and drawn else []
         if not on_robot and not outside:
@@ -221,6 +227,8 @@ def robot_world(embodiment: object, scene: Scene | str | Path, *, seed: int | No
     if best is not None:  # every draw left an object off the region: the one that left fewest
         world, itf = draw(best[1])
         return world, SimRobot(world, emb, itf)
+    if unplaceable is not None and not on_robot:
+        raise unplaceable
     name = str(spec) if spec is not None else scene.name  # type: ignore[union-attr]
     raise InputError(name, "scene",
                      f"{', '.join(on_robot)} settled on the robot or away from it "

@@ -7,13 +7,18 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ega.errors import EgaError
+from ega.errors import EgaError, InputError
 from ega.sim.objects import ObjectDef
 from ega.sim.scene import Placement, Workspace
 
 
 class PlacementError(EgaError, ValueError):
     """Could not place the objects without overlap."""
+
+
+class UnplaceableDraw(InputError):
+    """A drawn preset (``clutter:N``) whose objects of this draw do not fit its region; another
+    draw (``redraw``) may fit."""
 
 
 def _free(candidate: Placement, placed: Sequence[Placement], margin: float) -> bool:

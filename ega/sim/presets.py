@@ -24,7 +24,14 @@ import numpy as np
 
 from ega.errors import InputError, UnknownNameError
 from ega.sim import library
-from ega.sim.placing import PILE_MAX_HEIGHT, PlacementError, beside, place_growing, place_pile
+from ega.sim.placing import (
+    PILE_MAX_HEIGHT,
+    PlacementError,
+    UnplaceableDraw,
+    beside,
+    place_growing,
+    place_pile,
+)
 from ega.sim.scene import Placement, Scene, Workspace
 
 PRESET_FORMS = ["default", "single:<object>[@K]", "clutter:<N>", "complex-1[:L]", "complex-2[:L]",
@@ -131,7 +138,7 @@ def clutter(n: int, seed: int = 0, ws: Workspace | None = None, redraw: int = 0)
         placed, ws = place_growing(objs, ws or Workspace(), rng, entry="clutter",
                                    bounds=_bounds(ws))
     except PlacementError as exc:
-        raise InputError(f"clutter:{n}", "scene", f"{exc} (try fewer objects)") from None
+        raise UnplaceableDraw(f"clutter:{n}", "scene", f"{exc} (try fewer objects)") from None
     return Scene(f"clutter:{n}", seed, tuple(placed), workspace=ws)
 
 
