@@ -53,7 +53,11 @@ def failed_summary(job: Round, error: str) -> dict[str, Any]:
 
 def run_round_guarded(job: Round) -> dict[str, Any]:
     """:func:`run_round`, with an exception turned into a failed-round summary (one broken
-    round must not lose the others)."""
+    round must not lose the others). The round logs as the parent process chose (``ega -v
+    bench``), its lines tagged with the round."""
+    from ega.logs import follow_parent
+
+    follow_parent(f"round {job.index + 1} {job.scene}")
     try:
         return run_round(job)
     except Exception as exc:
@@ -197,19 +201,33 @@ def run_bench(jobs: Sequence[Round], *, workers: int = 1, out: str | Path = "ega
     fresh = executor.run([j for j in jobs if j.index not in kept], progress) \
         if len(kept) < len(jobs) else []
     rounds = sorted([*kept.values(), *fresh], key=lambda s: s["round"])
-    wall = time.perf_counter() - t0
+    doc = bench_document(jobs, rounds, executor=executor, wall=time.perf_counter() - t0,
+                         resumed=len(kept))
+    write_document(doc, Path(out) / jobs[0].protocol / "bench.json")
+    return doc
+
+
+def bench_document(jobs: Sequence[Round], rounds: Sequence[dict[str, Any]], *,
+                   executor: Executor, wall: float, resumed: int) -> dict[str, Any]:
+    """The ``ega.bench/1`` document of one bench: its planned ``jobs`` (one protocol,
+    embodiment and backend) and their summaries ``rounds`` in round order; ``wall`` [s] the
+    time the rounds took, ``resumed`` how many were kept from an earlier run."""
     variants = list(dict.fromkeys(j.variant for j in jobs))
     first = jobs[0]
-    doc = {
+    return {
         "format": "ega.bench/1", "protocol": first.protocol, "embodiment": first.embodiment,
         "backend": first.backend, "free_gripper": first.free_gripper, "look": first.look,
         "executor": executor.name, "workers": executor.workers,
-        "wall": wall, "resumed": len(kept),
+        "wall": wall, "resumed": resumed,
         "variants": {v: metrics([r for r in rounds if r["variant"] == v]) for v in variants},
-        "rounds": rounds,
+        "rounds": list(rounds),
     }
-    path = Path(out) / first.protocol / "bench.json"
+
+
+def write_document(doc: dict[str, Any], path: Path) -> Path:
+    """Write ``doc`` as indented JSON to ``path`` (its directory made) and name the file in
+    ``doc["file"]`` (after writing: the file does not name itself)."""
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(doc, indent=1) + "\n", encoding="utf-8")
     doc["file"] = str(path)
-    return doc
+    return path

@@ -10,12 +10,12 @@ from __future__ import annotations
 import logging
 import os
 import sys
-from typing import Any
 
 import click
 
 from ega._version import __version__
 from ega.cli.base import EgaGroup
+from ega.logs import show_logs
 
 COMMANDS: dict[str, tuple[str, str]] = {
     # name: (module, one-line help shown by `ega --help` without importing the module)
@@ -33,6 +33,8 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "memory": ("ega.cli.memory_cmd", "Inspect an episodic-memory file (stats, CSV export)."),
     "report": ("ega.cli.report_cmd", "The paper's tables (1-5) and plots from episodic memories."),
     "bench": ("ega.cli.bench_cmd", "Benchmarks: single, complex, pile, packed, learning."),
+    "campaign": ("ega.cli.campaign_cmd", "Run a campaign file: a grid of benches and learning "
+                 "curves, resumable."),
     "calibrate": ("ega.cli.calibrate_cmd", "Stereo calibration from chessboard image pairs."),
     "perceive": ("ega.cli.perceive_cmd", "3D edge primitives of a scene, to a primitives file."),
     "objects": ("ega.cli.objects_cmd", "List the built-in simulated objects; check user meshes "
@@ -56,33 +58,6 @@ def cli(verbose: int, quiet: bool) -> None:
     """ega: grasp unknown objects from co-planar, co-coloured 3D edges."""
     show_logs(logging.ERROR if quiet else
               (logging.WARNING, logging.INFO, logging.DEBUG)[min(verbose, 2)])
-
-
-class _Stderr(logging.StreamHandler):  # type: ignore[type-arg]
-    """A handler writing to whatever ``sys.stderr`` is when a record comes (click's test
-    runner swaps it)."""
-
-    @property  # type: ignore[override]
-    def stream(self) -> Any:
-        return sys.stderr
-
-    @stream.setter
-    def stream(self, value: Any) -> None:
-        pass
-
-
-def show_logs(level: int) -> None:
-    """Send the library's log records (the ``ega`` loggers) and Python warnings at ``level``
-    and above to stderr as ``ega: LEVEL: message`` lines: the library logs, the command line
-    chooses what to show."""
-    handler = _Stderr()
-    handler.setFormatter(logging.Formatter("ega: %(levelname)s: %(message)s"))
-    logging.captureWarnings(True)
-    for name in ("ega", "py.warnings"):
-        logger = logging.getLogger(name)
-        logger.handlers[:] = [handler]
-        logger.setLevel(level)
-        logger.propagate = False
 
 
 def main(argv: list[str] | None = None) -> None:

@@ -58,6 +58,13 @@ def _progress(summary: dict[str, Any], done: int, total: int) -> None:
                    "(colours only).")
 @click.option("--ucb", type=click.FloatRange(min=0.0), default=None,
               help="learning: also run learned:MODEL,ucb=B on the held-out scenes.")
+@click.option("--curve", "curve_sizes", default=None, metavar="N1,N2,...",
+              help="learning: the learning curve instead: one model per training size (about "
+                   "N training attempts each), each and verticality on the same held-out "
+                   "rounds; resumable (a rerun keeps the finished rounds). --rounds: training "
+                   "rounds (default: 1.2 x the largest size / --attempts).")
+@click.option("--held-out", "held_out", type=click.IntRange(min=1), default=None,
+              help="--curve: held-out rounds per ranker (default 20).")
 @click.option("--executor", "executor_name", type=click.Choice(["local", "ray"]),
               default="local", show_default=True,
               help="local: fresh processes here; ray: one Ray task per round (the ray extra: "
@@ -75,8 +82,8 @@ def _progress(summary: dict[str, Any], done: int, total: int) -> None:
 def bench(protocol: str, embodiment: str, rounds: int | None, attempts: int | None, seed: int,
           workers: int, backend: str, variant: str, compare: bool, objects: str | None,
           out_dir: str, free_gripper: bool, look: str, ucb: float | None,
-          executor_name: str, address: str | None, resume: bool, force: bool,
-          as_json: bool) -> None:
+          curve_sizes: str | None, held_out: int | None, executor_name: str,
+          address: str | None, resume: bool, force: bool, as_json: bool) -> None:
     """Run PROTOCOL (single, complex, pile, packed): every round in a fresh process into its
     own memory under --out; print grasp success rate (GSR), declutter rate (DR) and outcomes
     per variant. `ega report OUT/PROTOCOL` gives the paper's tables of the same rounds.
@@ -97,6 +104,19 @@ def bench(protocol: str, embodiment: str, rounds: int | None, attempts: int | No
     warn_broken_plugins()
     get_plugin_manager().embodiments.get(embodiment)  # an unknown name fails before spawning
     get_plugin_manager().vision_backends.get(backend)
+    if held_out is not None and curve_sizes is None:
+        raise click.UsageError("--held-out applies to --curve only")
+    if curve_sizes is not None:
+        if protocol != "learning":
+            raise click.UsageError("--curve applies to the learning protocol only")
+        if resume or force or ucb is not None:
+            raise click.UsageError("--curve resumes by itself (a rerun keeps the finished "
+                                   "rounds); --resume, --force and --ucb do not apply")
+        with executor:
+            _curve(embodiment, _sizes(curve_sizes), rounds, held_out, attempts, seed,
+                   executor, backend, out_dir, as_json,
+                   bool(compare or objects or free_gripper or variant != "ega+verticality"))
+        return
     if protocol == "learning":
         if resume:
             raise click.UsageError("--resume applies to single, complex, pile and packed; the "
@@ -163,23 +183,44 @@ def _pct_ci(value: float, ci: tuple[float, float]) -> str:
     return f"{100 * value:.0f}% [{100 * ci[0]:.0f}-{100 * ci[1]:.0f}]"
 
 
+def metrics_head() -> str:
+    """The headers of a bench table's numbers (rounds … att/min), after its name column."""
+    return (f"{'rounds':>7}{'attempts':>9}{'GSR [95% CI]':>16}{'GSR(s)':>8}{'DR [95% CI]':>16}"
+            + "".join(f"{o:>13}" for o in LABELS) + f"{'att/min':>9}")
+
+
+def metrics_cells(m: dict[str, Any]) -> str:
+    """A bench table's numbers of one variant's metrics (:func:`ega.bench.metrics`), under
+    :func:`metrics_head`."""
+    return (f"{m['rounds']:>7}{m['attempts']:>9}{_pct_ci(m['gsr'], m['gsr_ci']):>16}"
+            f"{100 * m['gsr_sensed']:>7.0f}%{_pct_ci(m['dr'], m['dr_ci']):>16}"
+            + "".join(f"{m['outcomes'][o]:>13}" for o in LABELS)
+            + f"{m['attempts_per_min']:>9.1f}")
+
+
+FOOTER = ("GSR: object held after the lift (ground truth) / attempts; GSR(s): sensed "
+          "successful / attempts; DR: removed / placed (pooled over rounds); 95 % Wilson "
+          "intervals")
+"""What a bench table's columns mean (its last lines but two)."""
+
+
+def variants_line(names: Any) -> str:
+    """The bench table's line that spells out the variants among ``names``."""
+    return "variants: " + "; ".join(f"{k} = {' + '.join(v)}" for k, v in VARIANT_NAMES.items()
+                                    if k in names)
+
+
 def table(doc: dict[str, Any]) -> str:
     """The bench's one table: a row per variant, GSR and DR with their 95 % intervals, and
     the objects each variant left behind."""
     from ega.behaviour.coverage import coverage_lines
 
-    head = (f"{'variant':<16}{'rounds':>7}{'attempts':>9}{'GSR [95% CI]':>16}"
-            f"{'GSR(s)':>8}{'DR [95% CI]':>16}"
-            + "".join(f"{o:>13}" for o in LABELS) + f"{'att/min':>9}")
+    head = f"{'variant':<16}{metrics_head()}"
     robot = doc["embodiment"] + (" (free gripper)" if doc.get("free_gripper") else "")
     lines = [f"{doc['protocol']} on {robot} (backend {doc['backend']}); wall "
              f"{doc['wall']:.0f} s with {_ran_with(doc)}", head, "-" * len(head)]
     for name, m in doc["variants"].items():
-        lines.append(f"{name:<16}{m['rounds']:>7}{m['attempts']:>9}"
-                     f"{_pct_ci(m['gsr'], m['gsr_ci']):>16}"
-                     f"{100 * m['gsr_sensed']:>7.0f}%{_pct_ci(m['dr'], m['dr_ci']):>16}"
-                     + "".join(f"{m['outcomes'][o]:>13}" for o in LABELS)
-                     + f"{m['attempts_per_min']:>9.1f}")
+        lines.append(f"{name:<16}{metrics_cells(m)}")
         if m["errors"]:
             lines.append(f"  {m['errors']} more round(s) failed, not counted above: see "
                          f"{doc['file']}")
@@ -187,11 +228,8 @@ def table(doc: dict[str, Any]) -> str:
         if left and doc["protocol"] in ("pile", "packed", "complex"):
             lines.append("  left in the scene (ground truth), and how far their hypotheses got:")
             lines.extend(f"  {line}" for line in left)
-    lines.append("GSR: object held after the lift (ground truth) / attempts; GSR(s): sensed "
-                 "successful / attempts; DR: removed / placed (pooled over rounds); 95 % Wilson "
-                 "intervals")
-    lines.append("variants: " + "; ".join(f"{k} = {' + '.join(v)}" for k, v in
-                                          VARIANT_NAMES.items() if k in doc["variants"]))
+    lines.append(FOOTER)
+    lines.append(variants_line(doc["variants"]))
     lines.append(f"memories and bench.json: {doc['file'].rsplit('/', 1)[0]}/")
     return "\n".join(lines)
 
@@ -216,6 +254,54 @@ def _learning(embodiment: str, rounds: int | None, attempts: int | None, seed: i
         echo_json(doc)
         return
     click.echo(learning_table(doc))
+
+
+def _sizes(text: str) -> list[int]:
+    """``--curve 100,300,1000`` as training sizes."""
+    try:
+        sizes = [int(n) for n in text.split(",") if n.strip()]
+    except ValueError:
+        sizes = []
+    if not sizes or min(sizes) < 1:
+        raise click.BadParameter(f"expected training attempts like 100,300,1000, got {text!r}",
+                                 param_hint="--curve")
+    return sizes
+
+
+DEFAULT_HELD_OUT = 20
+"""``--curve``: held-out rounds per ranker unless ``--held-out``."""
+
+
+def _curve(embodiment: str, sizes: list[int], rounds: int | None, held_out: int | None,
+           attempts: int | None, seed: int, executor: LocalExecutor | RayExecutor,
+           backend: str, out_dir: str, as_json: bool, variant_options: bool) -> None:
+    """``ega bench learning --curve``: :func:`ega.bench.curve.run_curve`, its table and
+    ``curve.png``."""
+    import math
+
+    from ega.bench.curve import CURVE, curve_table, run_curve, write_plot
+    from ega.bench.learning import DEFAULT_ATTEMPTS
+
+    if variant_options:
+        raise click.UsageError("--variant, --compare, --objects and --free-gripper do not "
+                               "apply to the learning curve")
+    attempts = attempts or DEFAULT_ATTEMPTS
+    rounds = rounds or math.ceil(1.2 * max(sizes) / attempts)
+    held_out = held_out or DEFAULT_HELD_OUT
+    click.echo(f"bench learning --curve {','.join(map(str, sizes))}: {rounds} training rounds, "
+               f"{held_out} held-out rounds per ranker, {_where(executor)}, into "
+               f"{out_dir}/{CURVE}/", err=True)
+    doc = run_curve(embodiment=embodiment, sizes=sizes, rounds=rounds, held_out=held_out,
+                    attempts=attempts, seed=seed, backend=backend, out=out_dir,
+                    executor=executor, progress=_progress)
+    if doc["resumed"]:
+        click.echo(f"resumed: {doc['resumed']} rounds kept from an earlier run", err=True)
+    plot = write_plot(doc, f"{out_dir}/{CURVE}/curve.png")
+    if as_json:
+        echo_json(doc)
+        return
+    click.echo(curve_table(doc))
+    click.echo(f"plot: {plot}")
 
 
 def _mean_sd(result: dict[str, Any], key: str) -> str:

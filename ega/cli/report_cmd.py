@@ -30,12 +30,19 @@ def report(files: tuple[str, ...], plots_dir: str | None, html_out: Path | None,
     """Tables 1-5 of the paper (filter funnel, hypothesis counts, outcomes per object, per
     scene, types of the successful grasps) and sensed-vs-truth, from memory FILES (or
     directories of them, e.g. a bench directory); one column per embodiment (or per
-    embodiment/grasp source+ranker when the memories hold several)."""
+    embodiment/grasp source+ranker when the memories hold several).
+
+    On a campaign directory (one holding campaign.json, from `ega campaign`): one table per
+    protocol (a row per cell and variant) and each learning curve's table."""
+    from ega.bench.campaign import is_campaign
     from ega.report.tables import build_report
     from ega.report.text import render
 
     if attempt_spec is not None and html_out is None:
         raise click.UsageError("--attempt needs --html")
+    if any(is_campaign(f) for f in files):
+        _campaign(files, bool(plots_dir or html_out), as_json)
+        return
     data = build_report(files)
     pngs = None
     if plots_dir or html_out is not None:
@@ -57,6 +64,23 @@ def report(files: tuple[str, ...], plots_dir: str | None, html_out: Path | None,
         if page["snapshot"] is not None:
             click.echo(f"snapshot: {page['snapshot']} ({page['caption']})")
         click.echo(f"page: {page['page']} ({page['bytes'] / 1e6:.1f} MB)")
+
+
+def _campaign(files: tuple[str, ...], other_output: bool, as_json: bool) -> None:
+    """The tables of one campaign directory (its ``campaign.json``)."""
+    from ega.bench.campaign import read_document
+    from ega.cli.campaign_cmd import campaign_tables
+
+    if len(files) > 1 or other_output:
+        raise click.UsageError(f"{files[0] if len(files) == 1 else 'a campaign directory'} "
+                               "holds a campaign: `ega report CAMPAIGN_DIR` prints its tables "
+                               "(with --json its document), alone; for the paper's tables of "
+                               "its memories name its cells (CAMPAIGN_DIR/PROTOCOL/CELL)")
+    doc = read_document(files[0])
+    if as_json:
+        echo_json(doc)
+        return
+    click.echo(campaign_tables(doc))
 
 
 def _write_html(data: dict[str, Any], pngs: dict[str, bytes], out: Path,
