@@ -177,3 +177,27 @@ def test_verbosity_chooses_what_the_library_logs_show(tmp_path):
         assert logging.getLogger("py.warnings").level == logging.ERROR  # warnings hidden too
     finally:
         show_logs(logging.WARNING)
+
+
+def test_bench_rounds_log_at_the_level_the_command_chose(tmp_path):
+    """A bench round runs in a process of its own; ``ega -v bench`` shows its log lines,
+    tagged with the round, and plain ``ega bench`` does not."""
+    import os
+
+    from ega.logs import LEVEL_ENV
+
+    args = ["bench", "single", "--embodiment", "rx60_parallel", "--objects", "box_small",
+            "--rounds", "1", "--attempts", "1", "--backend", "oracle"]
+    env = {k: v for k, v in os.environ.items() if k != LEVEL_ENV}
+
+    def ega(*extra: str) -> str:
+        res = subprocess.run([sys.executable, "-m", "ega.cli", *extra], env=env,
+                             capture_output=True, text=True, timeout=300, cwd=tmp_path)
+        assert res.returncode == 0, res.stderr
+        return res.stderr
+
+    loud = ega("-v", *args, "--out", "a")
+    quiet = ega(*args, "--out", "b")
+    tag = "ega: INFO: [round 1 single:box_small@0] "
+    assert f"{tag}attempt 1: EGA " in loud and f"{tag}run ends: " in loud
+    assert "ega: INFO:" not in quiet
