@@ -128,7 +128,8 @@ TIMED_COLUMN = ("att/min",)
 
 
 def _without_last_number(line: str) -> str:
-    return re.sub(r"\d+(?:\.\d+)?\s*$", "#", line.rstrip())
+    # with the spaces before it: a right-aligned rate of another width (9.5, 10.2) shifts them
+    return re.sub(r"\s*\d+(?:\.\d+)?\s*$", " #", line.rstrip())
 
 
 def missing(shown: list[str], printed: str) -> list[str]:

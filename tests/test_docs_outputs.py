@@ -17,7 +17,7 @@ from tests.docs_console import Block, blocks, missing
 
 ROOT = Path(__file__).resolve().parents[1]
 PAGES = sorted([*ROOT.glob("docs/*.md"), ROOT / "README.md"])
-LINKED = ("benchmarks", "examples", "tests")
+LINKED = ("benchmarks", "campaigns", "examples", "tests")
 """Repository folders the documented commands use, linked into the run directory."""
 SEP = "@@ega-docs-command"
 """Printed after each command, with its index and exit status, to split the page's output."""
