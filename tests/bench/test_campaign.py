@@ -17,8 +17,11 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
-from ega.bench.campaign import load, plan
+from ega.bench.campaign import load, plan, read_document, run_campaign
 from ega.cli import cli
+from ega.cli.campaign_cmd import campaign_tables
+from ega.outcome import LABELS
+from tests.bench.test_curve import FakeExecutor
 
 TINY = """\
 [campaign]
@@ -308,3 +311,101 @@ def test_ray_on_a_local_instance_gives_the_local_rounds(done, tmp_path, monkeypa
         assert cell["executor"] == "ray"
         assert per_round(cell) == per_round(json.loads((out / name / "bench.json").read_text()))
         assert all(runs(Path(r["memory"])) == 1 for r in cell["rounds"])
+
+
+class Fake(FakeExecutor):
+    """The learning curve's fake executor (synthetic memories; every outcome counted and the
+    memory named, as in a real summary), closable like a real one."""
+
+    def run(self, jobs, progress=None):
+        memory = {j.index: j.memory for j in jobs}
+
+        def counted(summary, done, total):
+            summary["outcomes"] = {k: summary["outcomes"].get(k, 0) for k in LABELS}
+            summary["memory"] = memory[summary["round"]]
+            if progress is not None:
+                progress(summary, done, total)
+
+        return super().run(jobs, counted)
+
+    def close(self) -> None:
+        pass
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc) -> None:
+        pass
+
+
+CURVE = """\
+[campaign]
+out = "{out}"
+
+[[bench]]
+protocol = "pile"
+embodiment = "rx60_parallel"
+backend = "oracle"
+rounds = 2
+attempts = 4
+
+[[bench]]
+protocol = "learning-curve"
+embodiment = "rx60_parallel"
+backend = "oracle"
+seed = 4
+sizes = [12, 40, 500]
+rounds = 5
+held-out = 2
+attempts = 12
+"""
+
+
+@pytest.mark.filterwarnings("ignore:One of the clusters is empty")
+def test_a_learning_curve_entry_runs_through_run_curve_after_the_grid(tmp_path):
+    c = load(write(tmp_path, str(tmp_path / "out"), CURVE))
+    p = plan(c)
+    assert [len(jobs) for _, jobs in p.cells] == [2] and len(p.curves[0][1]) == 5 + 2 * 4
+    ex = Fake()
+    seen = []
+    doc = run_campaign(c, ex, lambda s, where, d, t: seen.append((where, d, t)))
+    planned = [j.index for j in p.grid] + [j.index for j in p.curves[0][1]]
+    assert ex.ran == planned[:2 + 5 + 2 + 2 * 2]  # the grid, then the curve; size 500: skipped
+    assert [d for _, d, _ in seen] == list(range(1, 14))
+    assert {w for w, _, _ in seen} == {"pile/rx60_parallel-oracle-s0", "learning-curve"}
+    info = doc["curves"][0]
+    assert Path(info["curve"]) == tmp_path / "out" / "learning-curve" / "curve.json"
+    assert [pt.get("variant") for pt in info["result"]["points"]] == [
+        "learned-12", "learned-40", None]
+    assert doc["total"] == 13 and doc["finished"]
+    text = campaign_tables(read_document(tmp_path / "out"))
+    assert "pile: 1 cell(s)" in text and "learning curve on rx60_parallel" in text
+    assert "skipped: the 5 training rounds hold 60 attempts, fewer than 500" in text
+    again = run_campaign(c, ex, lambda *a: pytest.fail("a finished round ran again"))
+    assert again["resumed"] == 2 and again["curves"][0]["result"]["resumed"] == 11
+
+
+@pytest.mark.filterwarnings("ignore:One of the clusters is empty")
+def test_ega_bench_learning_curve_prints_the_table_and_writes_the_plot(tmp_path, monkeypatch):
+    import ega.bench.executors
+
+    ex = Fake()
+    monkeypatch.setattr(ega.bench.executors, "make_executor", lambda *a, **k: ex)
+    args = ["bench", "learning", "--embodiment", "rx60_parallel", "--backend", "oracle",
+            "--curve", "12,40", "--rounds", "5", "--held-out", "2", "--attempts", "12",
+            "--out", str(tmp_path)]
+    res = CliRunner().invoke(cli, args)
+    assert res.exit_code == 0, res.output
+    assert "5 training rounds, 2 held-out rounds per ranker" in res.stderr
+    assert "learning curve on rx60_parallel" in res.stdout
+    assert len(ex.ran) == 5 + 2 + 2 * 2
+    png = tmp_path / "learning-curve" / "curve.png"
+    assert f"plot: {png}" in res.stdout and png.read_bytes()[:4] == b"\x89PNG"
+    again = CliRunner().invoke(cli, args)
+    assert "resumed: 11 rounds kept" in again.stderr and len(ex.ran) == 11
+    for bad, message in ((["--curve", "10,x"], "expected training attempts like"),
+                         (["--held-out", "3"], "--held-out applies to --curve only"),
+                         (["--curve", "10", "--ucb", "0.5"], "--curve resumes by itself")):
+        args = ["bench", "learning", "--embodiment", "rx60_parallel", "--out", str(tmp_path)]
+        res = CliRunner().invoke(cli, [*args, *bad])
+        assert res.exit_code == 2 and message in res.output, res.output
