@@ -290,7 +290,7 @@ def test_the_shipped_campaigns_are_valid():
     assert not curve.cells and len(curve.curves) == 1
     c = curve.curves[0]
     assert (c.embodiment, c.backend, c.seed, c.sizes, c.rounds, c.held_out, c.attempts) == (
-        "rx60_parallel", "oracle", 61, (100, 300, 1000), 190, 20, 6)
+        "rx60_parallel", "oracle", 61, (100, 300, 1000), 230, 20, 6)
     example = plan(load(root / "example.toml"))
     assert {(cell.protocol, cell.seed, cell.variants) for cell, _ in example.cells} == {
         (p, s, ("ega+verticality", "antipodal")) for p in ("pile", "packed") for s in (0, 1)}

@@ -212,12 +212,13 @@ def _kill_node(node: subprocess.Popen) -> None:
     node.wait()
 
 
-def _cluster_bench(tmp_path: Path, workers: int, **plan) -> tuple[dict, list[str], int]:
-    """Run the plan through ``--address`` on a head (no CPUs) + ``workers`` one-CPU nodes, each
+def _on_cluster(tmp_path: Path, workers: int, command: list[str], first_reported: str
+                ) -> tuple[list[str], int]:
+    """Run ``command`` + ``--address`` on a head (no CPUs) + ``workers`` one-CPU nodes, each
     ``ray start --block`` in its own session (so that the test ends only its own processes); when
-    the first round is reported and a round runs on a node, kill that node (SIGKILL to its
-    process group and every process below it) and start a new one. The bench.json, the
-    progress lines and how many rounds were in flight on the killed node."""
+    a progress line starts with ``first_reported`` and a round runs on a node, kill that node
+    (SIGKILL to its process group and every process below it) and start a new one. The
+    command's progress lines and how many rounds were in flight on the killed node."""
     env = _ray_env()
     port = _free_port()
     address = f"127.0.0.1:{port}"
@@ -230,13 +231,8 @@ def _cluster_bench(tmp_path: Path, workers: int, **plan) -> tuple[dict, list[str
             stdout=(tmp_path / "head.log").open("w"), stderr=subprocess.STDOUT))
         _wait_for_port(port, nodes[0])
         nodes += [_worker_node(address, env, tmp_path / f"node{k}.log") for k in range(workers)]
-        objects = plan.pop("objects", PLAN["objects"])
-        cmd = ["ega", "bench", "single", "--embodiment", "rx60_parallel", "--objects",
-               ",".join(objects), "--rounds", str(plan.get("rounds", PLAN["rounds"])),
-               "--attempts", str(plan.get("attempts", PLAN["attempts"])), "--out",
-               str(tmp_path / "bench"), "--backend", "oracle", "--executor", "ray",
-               "--address", address]
-        driver = subprocess.Popen(cmd, env=env, stderr=subprocess.PIPE,
+        driver = subprocess.Popen([*command, "--executor", "ray", "--address", address],
+                                  env=env, stderr=subprocess.PIPE,
                                   stdout=(tmp_path / "stdout.txt").open("w"), text=True)
         lines: list[str] = []
         reader = threading.Thread(target=lambda: lines.extend(driver.stderr), daemon=True)
@@ -244,7 +240,7 @@ def _cluster_bench(tmp_path: Path, workers: int, **plan) -> tuple[dict, list[str
         victim = None
         deadline = time.monotonic() + 240
         while time.monotonic() < deadline and driver.poll() is None and victim is None:
-            if any(line.startswith("round   1/") for line in lines):
+            if any(line.startswith(first_reported) for line in lines):
                 victim = next((n for n in nodes[1:] if _runs_a_round(n)), None)  # a worker
             time.sleep(0.1)
         assert victim is not None, ("no round ran on a worker node after the first one "
@@ -257,12 +253,24 @@ def _cluster_bench(tmp_path: Path, workers: int, **plan) -> tuple[dict, list[str
         driver.wait(timeout=max(1.0, deadline - time.monotonic()))
         reader.join(timeout=5)
         assert driver.returncode == 0, lines
-        doc = json.loads((tmp_path / "bench" / "single" / "bench.json").read_text())
-        return doc, lines, len(rounds_there)
+        return lines, len(rounds_there)
     finally:
         for node in reversed(nodes):  # only this test's processes: no `ray stop`
             if node.poll() is None:
                 _kill_node(node)
+
+
+def _cluster_bench(tmp_path: Path, workers: int, **plan) -> tuple[dict, list[str], int]:
+    """The plan's ``ega bench single`` on a cluster that loses a worker node after the first
+    round (``_on_cluster``): its bench.json, the progress lines and the rounds lost."""
+    objects = plan.pop("objects", PLAN["objects"])
+    cmd = ["ega", "bench", "single", "--embodiment", "rx60_parallel", "--objects",
+           ",".join(objects), "--rounds", str(plan.get("rounds", PLAN["rounds"])),
+           "--attempts", str(plan.get("attempts", PLAN["attempts"])), "--out",
+           str(tmp_path / "bench"), "--backend", "oracle"]
+    lines, lost = _on_cluster(tmp_path, workers, cmd, "round   1/")
+    doc = json.loads((tmp_path / "bench" / "single" / "bench.json").read_text())
+    return doc, lines, lost
 
 
 def _every_round_once(doc: dict, lines: list[str], total: int) -> None:
@@ -330,3 +338,40 @@ def test_the_learning_bench_on_ray_gives_the_local_rounds(tmp_path, monkeypatch)
     assert same(on_ray) == same(local)
     assert all("error" not in r for r in on_ray["rounds"])
     assert stored(Path("ray")) == stored(Path("local"))
+
+
+def _without_timings(report: str) -> list[str]:
+    """``ega report CAMPAIGN_DIR``'s lines without the wall-time line and the att/min column."""
+    return [line.rsplit(None, 1)[0] if line.rstrip().endswith(("att/min", *"0123456789"))
+            else line for line in report.splitlines() if " wall " not in line]
+
+
+def test_a_campaign_on_a_cluster_that_loses_its_worker_node_is_the_local_campaign(tmp_path):
+    """The issue's judge: ``ega campaign`` through ``--address`` with the worker node killed
+    after the first round gives the local executor's per-round results in every cell, every
+    round once, and the same ``ega report``."""
+    from tests.bench.test_campaign import CELLS, per_round, progress_lines, runs, write
+
+    local_dir, cluster_dir = tmp_path / "local", tmp_path / "cluster"
+    local_dir.mkdir()
+    cluster_dir.mkdir()
+    res = CliRunner().invoke(cli, ["campaign", str(write(local_dir, str(local_dir / "out"))),
+                                   "--workers", "1"])
+    assert res.exit_code == 0, res.output
+    lines, lost = _on_cluster(cluster_dir, 1, ["ega", "campaign", str(
+        write(cluster_dir, str(cluster_dir / "out")))], "[1/4]")
+    assert lost == 1
+    assert len(progress_lines("".join(lines))) == 4  # the lost round reported once
+    for name in CELLS:
+        here = json.loads((local_dir / "out" / name / "bench.json").read_text())
+        there = json.loads((cluster_dir / "out" / name / "bench.json").read_text())
+        assert there["executor"] == "ray" and here["executor"] == "local"
+        assert per_round(there) == per_round(here)
+        assert all(runs(Path(r["memory"])) == 1 for r in there["rounds"])  # none doubled
+    assert stored(cluster_dir / "out") == stored(local_dir / "out")
+    reports = [CliRunner().invoke(cli, ["report", str(d / "out")]) for d in (local_dir,
+                                                                          cluster_dir)]
+    assert all(r.exit_code == 0 for r in reports), [r.output for r in reports]
+    assert reports[1].stdout.count("rx60_parallel-oracle-s") == 2  # a row per cell
+    assert _without_timings(reports[0].stdout.replace(str(local_dir), "T")) == \
+        _without_timings(reports[1].stdout.replace(str(cluster_dir), "T"))
