@@ -29,8 +29,9 @@ def report(files: tuple[str, ...], plots_dir: str | None, html_out: Path | None,
            attempt_spec: str | None, as_json: bool) -> None:
     """Tables 1-5 of the paper (filter funnel, hypothesis counts, outcomes per object, per
     scene, types of the successful grasps) and sensed-vs-truth, from memory FILES (or
-    directories of them, e.g. a bench directory); one column per embodiment (or per
-    embodiment/grasp source+ranker when the memories hold several).
+    directories of them, e.g. a bench directory); one column per embodiment, split further by
+    whatever else differs among the runs (backend, grasp source + ranker, arm or free gripper,
+    planning world), so runs that differ are never pooled.
 
     On a campaign directory (one holding campaign.json, from `ega campaign`): one table per
     protocol (a row per cell and variant) and each learning curve's table."""
