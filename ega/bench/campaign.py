@@ -28,7 +28,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from ega.bench.campaign_file import Campaign, Cell, Curve, load
-from ega.bench.curve import run_curve
+from ega.bench.curve import run_curve, write_plot
 from ega.bench.ledger import done, record, run_resumable, summary_path
 from ega.bench.protocols import Round
 from ega.bench.runner import bench_document, write_document
@@ -236,8 +236,10 @@ def run_campaign(campaign: Campaign, executor: Executor, progress: Progress | No
                            progress=landed)
         skipped = sum(curve.held_out for point in result["points"] if "held_out" not in point)
         total -= skipped  # a size the training did not reach runs no rounds
+        info["plot"] = str(write_plot(result, Path(result["file"]).with_name("curve.png")))
         info["curve"] = result.pop("file")
         info["result"] = result
+        kept += result["resumed"]
     doc.update(total=total, wall=time.perf_counter() - t0, resumed=kept,
                executor=executor.name, workers=executor.workers, finished=True)
     write_document(doc, path)

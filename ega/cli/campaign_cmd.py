@@ -208,4 +208,6 @@ def campaign_tables(doc: dict[str, Any]) -> str:
                          "when the campaign started)")
             continue
         lines.append(curve_table({**c["result"], "file": c["curve"]}))
+        if "plot" in c:
+            lines.append(f"plot: {c['plot']}")
     return "\n".join(lines)

@@ -375,14 +375,18 @@ def test_a_learning_curve_entry_runs_through_run_curve_after_the_grid(tmp_path):
     assert {w for w, _, _ in seen} == {"pile/rx60_parallel-oracle-s0", "learning-curve"}
     info = doc["curves"][0]
     assert Path(info["curve"]) == tmp_path / "out" / "learning-curve" / "curve.json"
+    png = tmp_path / "out" / "learning-curve" / "curve.png"
+    assert info["plot"] == str(png) and png.read_bytes()[:4] == b"\x89PNG"
     assert [pt.get("variant") for pt in info["result"]["points"]] == [
         "learned-12", "learned-40", None]
     assert doc["total"] == 13 and doc["finished"]
     text = campaign_tables(read_document(tmp_path / "out"))
     assert "pile: 1 cell(s)" in text and "learning curve on rx60_parallel" in text
     assert "skipped: the 5 training rounds hold 60 attempts, fewer than 500" in text
+    assert f"plot: {png}" in text
     again = run_campaign(c, ex, lambda *a: pytest.fail("a finished round ran again"))
-    assert again["resumed"] == 2 and again["curves"][0]["result"]["resumed"] == 11
+    assert again["curves"][0]["result"]["resumed"] == 11
+    assert again["resumed"] == 2 + 11  # the grid's and the curve's
 
 
 @pytest.mark.filterwarnings("ignore:One of the clusters is empty")
