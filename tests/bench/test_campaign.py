@@ -295,6 +295,8 @@ def test_the_shipped_campaigns_are_valid():
     assert {(cell.protocol, cell.seed, cell.variants) for cell, _ in example.cells} == {
         (p, s, ("ega+verticality", "antipodal")) for p in ("pile", "packed") for s in (0, 1)}
     assert all(cell.backend == "oracle" for cell, _ in example.cells)
+    for path in sorted(root.glob("*.toml")):  # every shipped file plans
+        assert plan(load(path)).rounds, path.name
 
 
 def test_ray_on_a_local_instance_gives_the_local_rounds(done, tmp_path, monkeypatch):
