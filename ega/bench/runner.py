@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING, Any
 
 from ega.bench.protocols import Round
 from ega.outcome import LABELS
+from ega.report.tables import wilson  # the report's interval (scipy), one definition
 
 if TYPE_CHECKING:
     from ega.bench.executors import Executor
@@ -73,17 +74,6 @@ def run_rounds(jobs: Sequence[Round], workers: int = 1,
     from ega.bench.executors import LocalExecutor
 
     return (executor or LocalExecutor(workers)).run(jobs, progress)
-
-
-def wilson(successes: int, trials: int, z: float = 1.959964) -> tuple[float, float]:
-    """The Wilson score interval of a proportion (95 % by default); (0, 1) for no trials."""
-    if trials <= 0:
-        return 0.0, 1.0
-    p = successes / trials
-    denom = 1.0 + z * z / trials
-    centre = (p + z * z / (2 * trials)) / denom
-    half = z * (p * (1 - p) / trials + z * z / (4 * trials * trials)) ** 0.5 / denom
-    return max(0.0, centre - half), min(1.0, centre + half)
 
 
 def metrics(rounds: Sequence[dict[str, Any]]) -> dict[str, Any]:

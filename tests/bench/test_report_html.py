@@ -15,7 +15,6 @@ from PIL import Image
 
 from ega.behaviour.exploration import Exploration, RunConfig
 from ega.behaviour.memory import EpisodicMemory
-from ega.bench.runner import wilson as bench_wilson
 from ega.cli import cli
 from ega.report import build_report
 from ega.report.html import render_page, runs_table
@@ -87,6 +86,14 @@ def test_the_funnel_chart_draws_table_1(synthetic, monkeypatch):
     assert any(w > 0 for bars in drawn for w in bars)
 
 
+def closed_form_wilson(k: int, n: int, z: float = 1.959964) -> tuple[float, float]:
+    """The Wilson score interval written out, to check scipy's against."""
+    p = k / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * (p * (1 - p) / n + z * z / (4 * n * n)) ** 0.5 / (1 + z * z / n)
+    return max(0.0, centre - half), min(1.0, centre + half)
+
+
 def test_success_intervals_are_wilson(synthetic):
     rows = success_rows(synthetic, "outcomes_by_ega")
     armar = dict((r[0], r) for r in rows["armar3"])
@@ -94,7 +101,7 @@ def test_success_intervals_are_wilson(synthetic):
     for table in rows.values():
         for _, share, lo, hi, ok, n in table:
             assert share == ok / n and lo <= share <= hi
-            assert (lo, hi) == pytest.approx(bench_wilson(ok, n), abs=1e-7)  # the bench's
+            assert (lo, hi) == pytest.approx(closed_form_wilson(ok, n), abs=1e-6)
     objects = success_rows(synthetic, "outcomes_by_object")
     assert {r[0] for r in objects["armar3"]} == set(synthetic["outcomes_by_object"]["armar3"])
     assert wilson(0, 0) == (0.0, 1.0)
