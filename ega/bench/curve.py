@@ -167,16 +167,19 @@ def write_plot(doc: dict[str, Any], path: str | Path) -> Path:
         ys = [100 * p["held_out"]["gsr_sensed"] for p in pts]
         lo = [y - 100 * p["held_out"]["gsr_sensed_ci"][0] for y, p in zip(ys, pts, strict=True)]
         hi = [100 * p["held_out"]["gsr_sensed_ci"][1] - y for y, p in zip(ys, pts, strict=True)]
-        ax.errorbar(xs, ys, yerr=[lo, hi], marker="o", capsize=4, label="learned")
+        ax.errorbar(xs, ys, yerr=[lo, hi], marker="o", capsize=4,
+                    label="learned, 95 % interval")
         ax.set_xscale("log")
         ax.set_xticks(xs, [str(x) for x in xs])
+        ax.set_xticks([], minor=True)  # no log-scale minor labels ("3x10^2") over the sizes
     ax.axhline(100 * v["gsr_sensed"], color="tab:orange", label="verticality")
     ax.axhspan(100 * v["gsr_sensed_ci"][0], 100 * v["gsr_sensed_ci"][1], color="tab:orange",
-               alpha=0.15)
+               alpha=0.15, label="verticality, 95 % interval")
     ax.set_xlabel("training attempts")
     ax.set_ylabel("held-out sensed success [%]")
     ax.set_ylim(0, 100)
-    ax.set_title(f"{doc['embodiment']}, {doc['held_out']['rounds']} held-out rounds per ranker")
+    ax.set_title(f"{doc['embodiment']} ({doc['backend']}, seed {doc['seed']}), "
+                 f"{doc['held_out']['rounds']} held-out rounds per ranker")
     ax.legend(loc="lower right")
     fig.tight_layout()
     out = Path(path)
