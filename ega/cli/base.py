@@ -74,6 +74,15 @@ LOOK_CHOICES = ("textured", "flat")
 the CLI starts without MuJoCo; a test keeps the two equal)."""
 
 
+def ctrl_c_interrupts() -> None:
+    """Make Ctrl-C (SIGINT) raise KeyboardInterrupt even when ega started with SIGINT ignored:
+    a background job of a non-interactive shell inherits SIG_IGN, and Python then installs no
+    handler, so a long command (a live viewer, a campaign) would run on through Ctrl-C."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+
+
 def echo_json(data: Any) -> None:
     """Print ``data`` as JSON on stdout."""
     json.dump(data, sys.stdout, indent=1, allow_nan=False)

@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING, Any
 
 import click
 
-from ega.cli.base import echo_json
+from ega.cli.base import ctrl_c_interrupts, echo_json
 
 if TYPE_CHECKING:
     from ega.bench.campaign import Campaign
@@ -64,6 +64,7 @@ def campaign(campaign_file: str, executor_name: str | None, address: str | None,
                f"{len(doc['cells'])} cell(s) and {len(doc['curves'])} learning curve(s), "
                f"{_where(c)}, into {c.out}/", err=True)
     bar = ProgressLine(doc["total"], doc["done"])
+    ctrl_c_interrupts()  # also when started as a background job (SIGINT inherited ignored)
     try:
         with executor:
             result = run_campaign(c, executor, bar)

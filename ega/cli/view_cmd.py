@@ -8,7 +8,7 @@ from typing import Any
 
 import click
 
-from ega.cli.base import DEFAULT_BACKEND
+from ega.cli.base import DEFAULT_BACKEND, ctrl_c_interrupts
 from ega.cli.scene_cmd import SPEC_HELP
 
 
@@ -52,12 +52,7 @@ def view(spec: str, embodiment: str | None, backend: str, html_out: Path | None,
         size = html_out.stat().st_size / 1e6
         click.echo(f"wrote {html_out} ({size:.1f} MB in {1e3 * (time.perf_counter() - t0):.0f} ms)")
         return
-    # Ctrl-C stops the viewer even when ega was started with SIGINT ignored (a background job
-    # of a non-interactive shell inherits SIG_IGN, and Python then installs no handler: the
-    # viewer slept on through SIGINT in CI runs started in the background)
-    import signal
-
-    signal.signal(signal.SIGINT, signal.default_int_handler)
+    ctrl_c_interrupts()  # the viewer slept on through SIGINT in CI runs started in the background
     url = viewer.serve(web_port=port)
     if viewer.keep_open(f"meshcat viewer: {url}  (Ctrl-C to stop)", click.echo):
         click.echo("stopped")

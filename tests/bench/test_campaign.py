@@ -166,12 +166,19 @@ def test_a_lost_summary_reruns_its_round_only(done, tmp_path):
     assert cell["resumed"] == 1
 
 
+def as_a_background_job() -> None:
+    """Start with SIGINT ignored, as a background job of a non-interactive shell does (how CI
+    may run the suite): ega campaign must still stop on Ctrl-C."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 def test_ctrl_c_then_the_same_command_finishes_every_round_once(done, tmp_path):
     out, _ = done
     path = write(tmp_path, "out")
     command = [sys.executable, "-m", "ega.cli", "campaign", str(path)]
     proc = subprocess.Popen(command, cwd=tmp_path, stderr=subprocess.PIPE, text=True,
-                            env={**os.environ, "MUJOCO_GL": "egl"})
+                            env={**os.environ, "MUJOCO_GL": "egl"},
+                            preexec_fn=as_a_background_job)
     assert proc.stderr is not None
     seen = []
     for line in proc.stderr:  # the first round landed: interrupt the others mid-way
