@@ -32,11 +32,12 @@ def find_chromium() -> str | None:
 
 def screenshot(url_or_file: str | Path, out: str | Path, size: tuple[int, int] = (800, 600),
                budget_ms: int = 5000, timeout: float = 60.0,
-               chromium: str | None = None) -> Path:
+               chromium: str | None = None, tries: int = 2) -> Path:
     """Render a page (a URL or an HTML file) and write a PNG of ``size`` (width, height) [px].
 
     ``budget_ms`` is Chromium's virtual time budget: how long the page may run scripts and
-    fetch its (embedded) data before the picture is taken.
+    fetch its (embedded) data before the picture is taken; a Chromium that has not finished
+    after ``timeout`` [s] is killed and started again, ``tries`` times in all.
     """
     exe = chromium or find_chromium()
     if exe is None:
@@ -45,15 +46,21 @@ def screenshot(url_or_file: str | Path, out: str | Path, size: tuple[int, int] =
     if "://" not in target:
         target = Path(target).resolve().as_uri()
     out = Path(out).resolve()
-    with tempfile.TemporaryDirectory(prefix="ega-chromium-") as profile:
-        cmd = [exe, *FLAGS, f"--user-data-dir={profile}", f"--window-size={size[0]},{size[1]}",
-               f"--virtual-time-budget={budget_ms}", f"--screenshot={out}", target]
-        try:
-            proc = subprocess.run(cmd, capture_output=True, timeout=timeout, check=False,
-                                  stdin=subprocess.DEVNULL)
-        except subprocess.TimeoutExpired:
-            raise EgaError(f"Chromium did not finish the screenshot within {timeout} s") \
-                from None
+    proc = None
+    for _ in range(tries):  # headless Chromium now and then hangs under a virtual-time budget
+        with tempfile.TemporaryDirectory(prefix="ega-chromium-") as profile:
+            cmd = [exe, *FLAGS, f"--user-data-dir={profile}",
+                   f"--window-size={size[0]},{size[1]}", f"--virtual-time-budget={budget_ms}",
+                   f"--screenshot={out}", target]
+            try:
+                proc = subprocess.run(cmd, capture_output=True, timeout=timeout, check=False,
+                                      stdin=subprocess.DEVNULL)
+                break
+            except subprocess.TimeoutExpired:
+                continue
+    if proc is None:
+        raise EgaError(f"Chromium did not finish the screenshot within {timeout} s "
+                       f"({tries} tries)")
     if proc.returncode != 0 or not out.is_file():
         tail = proc.stderr.decode("utf-8", "replace").strip().splitlines()[-1:] or [""]
         raise EgaError(f"Chromium failed (status {proc.returncode}): {tail[0]}")

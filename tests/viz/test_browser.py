@@ -3,12 +3,14 @@ server after a replay) and the library objects' colours show up in the pixels.""
 
 from __future__ import annotations
 
+import textwrap
 from pathlib import Path
 
 import cv2
 import numpy as np
 import pytest
 
+from ega.errors import EgaError
 from ega.plugins.manager import get_plugin_manager
 from ega.viz import RunViewer
 from ega.viz.browser import find_chromium, screenshot
@@ -130,3 +132,26 @@ def test_the_attempt_animation_plays_and_holds_its_last_frame(tmp_path: Path) ->
     assert differ(animated, at_start) > 0.003  # the animation moved the robot
     # ... to q1, and it stayed there
     assert differ(animated, at_end) < 0.1 * differ(at_end, at_start)
+
+
+def test_a_hung_chromium_is_killed_and_started_again(tmp_path: Path) -> None:
+    """A Chromium that hangs (the first call here) is killed after ``timeout`` and run again;
+    one that hangs every time gives one line naming the timeout and the tries."""
+    fake = tmp_path / "chromium"
+    marker = tmp_path / "ran-once"
+    fake.write_text(textwrap.dedent(f"""\
+        #!/bin/sh
+        if [ ! -e {marker} ]; then touch {marker}; exec sleep 30; fi
+        for a in "$@"; do
+          case "$a" in --screenshot=*) printf PNG > "${{a#--screenshot=}}";; esac
+        done
+        """))
+    fake.chmod(0o755)
+    out = screenshot("about:blank", tmp_path / "shot.png", timeout=1.0, chromium=str(fake))
+    assert out.read_bytes() == b"PNG" and marker.exists()
+    hangs = tmp_path / "hangs"
+    hangs.write_text("#!/bin/sh\nexec sleep 30\n")
+    hangs.chmod(0o755)
+    with pytest.raises(EgaError, match=r"^Chromium did not finish the screenshot within 1.0 s "
+                                       r"\(2 tries\)$"):
+        screenshot("about:blank", tmp_path / "never.png", timeout=1.0, chromium=str(hangs))
