@@ -8,7 +8,6 @@ UR5's forearm and wrist 2, a Panda's link 5 and link 7); an SRDF lists them as
 
 from __future__ import annotations
 
-import xml.etree.ElementTree as ET
 from collections.abc import Iterable, Sequence
 from functools import cached_property
 from pathlib import Path
@@ -17,7 +16,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from ega.errors import InputError
+from ega.io.xml_file import read_xml
 from ega.robot.kinematics import Kinematics
 
 
@@ -43,13 +42,7 @@ class FilteredKinematics(Kinematics):
 
 def srdf_disabled_pairs(path: str | Path) -> list[tuple[str, str]]:
     """The ``disable_collisions`` link pairs of an SRDF file."""
-    path = Path(path)
-    if not path.is_file():
-        raise InputError(str(path), "srdf", "no such file")
-    try:
-        root = ET.parse(path).getroot()
-    except ET.ParseError as exc:
-        raise InputError(str(path), "srdf", f"not XML: {exc}") from None
+    root = read_xml(path, "srdf")
     return [(e.get("link1", ""), e.get("link2", "")) for e in root.iter("disable_collisions")]
 
 

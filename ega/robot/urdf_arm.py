@@ -25,6 +25,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ega.errors import InputError
+from ega.io.xml_file import read_xml
 from ega.robot.description.tree import Link
 from ega.robot.description.urdf import urdf_text
 
@@ -60,12 +61,7 @@ class ArmChain:
 
 
 def _parse(path: Path) -> ET.Element:
-    if not path.is_file():
-        raise InputError(str(path), "urdf", "no such file")
-    try:
-        root = ET.parse(path).getroot()
-    except ET.ParseError as exc:
-        raise InputError(str(path), "urdf", f"not XML: {exc}") from None
+    root = read_xml(path, "urdf")
     if root.tag != "robot":
         raise InputError(str(path), "urdf", f"expected a <robot> root element, got <{root.tag}>")
     return root
