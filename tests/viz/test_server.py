@@ -8,7 +8,9 @@ import subprocess
 import sys
 import textwrap
 import time
+from collections.abc import Callable
 from pathlib import Path
+from typing import IO
 
 import pytest
 
@@ -129,6 +131,19 @@ def _as_a_background_job() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
+def first_line(stream: IO[str], wanted: Callable[[str], bool], timeout: float) -> str:
+    """The first line a child prints to ``stream`` that is ``wanted``, read for at most
+    ``timeout`` [s]; "" when the stream ends or the time is up first."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        line = stream.readline()
+        if not line:
+            break
+        if wanted(line):
+            return line
+    return ""
+
+
 def start_view(tmp_path: Path) -> tuple[subprocess.Popen, int, str]:
     """``ega view`` (live) on a one-object scene, started with SIGINT ignored; returns it, its
     server's pid and the URL."""
@@ -138,15 +153,8 @@ def start_view(tmp_path: Path) -> tuple[subprocess.Popen, int, str]:
                             stderr=subprocess.PIPE, text=True, cwd=tmp_path,
                             preexec_fn=_as_a_background_job)
     assert proc.stdout is not None
-    url = ""
-    deadline = time.monotonic() + 60
-    while time.monotonic() < deadline:
-        line = proc.stdout.readline()
-        if not line:
-            break
-        if line.startswith("meshcat viewer: "):
-            url = line.split()[2]
-            break
+    line = first_line(proc.stdout, lambda text: text.startswith("meshcat viewer: "), 60)
+    url = line.split()[2] if line else ""
     assert url.startswith("http://127.0.0.1:"), (url, proc.stderr.read() if proc.poll() else "")
     servers = children_running(proc.pid)
     assert len(servers) == 1
@@ -205,15 +213,7 @@ def test_ega_run_viz_wait_keeps_the_page_until_ctrl_c(tmp_path: Path) -> None:
                              "--viz-wait"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True, cwd=tmp_path, preexec_fn=_as_a_background_job)
     assert proc.stderr is not None
-    waiting = ""
-    deadline = time.monotonic() + 120
-    while time.monotonic() < deadline:
-        line = proc.stderr.readline()
-        if not line:
-            break
-        if "stays open after the run" in line:
-            waiting = line
-            break
+    waiting = first_line(proc.stderr, lambda text: "stays open after the run" in text, 120)
     assert waiting.startswith("meshcat viewer: http://127.0.0.1:"), (waiting, proc.poll())
     assert waiting.strip().endswith("(Ctrl-C to stop)")
     url = waiting.split()[2]
